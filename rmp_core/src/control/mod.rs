@@ -1,0 +1,7 @@
+//! Control: Theorem 1's law and its Morse–Lyapunov function.
+
+mod gains;
+mod theorem1;
+
+pub use gains::{Gains, Phi, Targets};
+pub use theorem1::{lyapunov, lyapunov_leg, lyapunov_pma, lyapunov_rate, theorem1};

@@ -1,0 +1,119 @@
+//! The one error type of the crate. Every variant names the offending field, so
+//! that the bindings can raise a `ValueError` that says what to fix.
+
+use thiserror::Error;
+
+/// Why a parameter set, gain set, configuration, state or input was rejected.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RmpError {
+    /// A scalar that must be strictly positive (a mass, a gain, a limit) is not.
+    #[error("{field} must be positive and finite, got {value}")]
+    NotPositive {
+        /// Field name, as in the serde struct (`params.m_l`, `gains.k`, ...).
+        field: String,
+        /// The rejected value.
+        value: f64,
+    },
+    /// A matrix that must be symmetric positive definite is not.
+    #[error("{field} must be symmetric positive definite ({why})")]
+    NotPositiveDefinite {
+        /// Field name.
+        field: String,
+        /// What failed: asymmetry, a non-positive eigenvalue, a non-finite entry.
+        why: String,
+    },
+    /// A matrix that must be a rotation is not.
+    #[error("{field} is not a rotation matrix: ‖RᵀR − I‖ = {orthogonality_error:.3e}, det = {det:.6}")]
+    NotRotation {
+        /// Field name.
+        field: String,
+        /// `‖RᵀR − I‖_F`.
+        orthogonality_error: f64,
+        /// `det R`.
+        det: f64,
+    },
+    /// A value lies outside its allowed range.
+    #[error("{field} = {value} is outside [{min}, {max}]")]
+    OutOfRange {
+        /// Field name.
+        field: String,
+        /// The rejected value.
+        value: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// A value is NaN or infinite.
+    #[error("{field} contains a non-finite value")]
+    NonFinite {
+        /// Field name.
+        field: String,
+    },
+    /// Anything else that is wrong with a field (ordering of gains, shapes, ...).
+    #[error("{field}: {why}")]
+    Invalid {
+        /// Field name.
+        field: String,
+        /// Explanation.
+        why: String,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, RmpError>;
+
+pub(crate) fn positive(field: &str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(RmpError::NotPositive { field: field.into(), value })
+    }
+}
+
+pub(crate) fn finite(field: &str, values: impl IntoIterator<Item = f64>) -> Result<()> {
+    if values.into_iter().all(f64::is_finite) {
+        Ok(())
+    } else {
+        Err(RmpError::NonFinite { field: field.into() })
+    }
+}
+
+pub(crate) fn in_range(field: &str, value: f64, min: f64, max: f64) -> Result<()> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(())
+    } else {
+        Err(RmpError::OutOfRange { field: field.into(), value, min, max })
+    }
+}
+
+/// Symmetric (to 1e-12 relative) with all eigenvalues strictly positive.
+pub(crate) fn spd(field: &str, m: &nalgebra::Matrix3<f64>) -> Result<()> {
+    finite(field, m.iter().copied())?;
+    let scale = m.norm().max(f64::MIN_POSITIVE);
+    if (m - m.transpose()).norm() > 1e-12 * scale {
+        return Err(RmpError::NotPositiveDefinite { field: field.into(), why: "not symmetric".into() });
+    }
+    let min_eig = m.symmetric_eigenvalues().min();
+    if min_eig > 0.0 {
+        Ok(())
+    } else {
+        Err(RmpError::NotPositiveDefinite {
+            field: field.into(),
+            why: format!("smallest eigenvalue {min_eig:.3e}"),
+        })
+    }
+}
+
+pub(crate) fn rotation(field: &str, r: &nalgebra::Matrix3<f64>, tol: f64) -> Result<()> {
+    finite(field, r.iter().copied())?;
+    if crate::math::is_rotation(r, tol) {
+        Ok(())
+    } else {
+        Err(RmpError::NotRotation {
+            field: field.into(),
+            orthogonality_error: crate::math::orthogonality_error(r),
+            det: r.determinant(),
+        })
+    }
+}

@@ -1,0 +1,205 @@
+//! Fixed-step integrators on `TC = ([0, r] × SO(3) × SO(3) × S) × ℝ¹⁰`.
+//!
+//! * [`Integrator::Rkmk4`]: the fourth-order Runge–Kutta–Munthe-Kaas method. Each
+//!   rotation is advanced as `R ← R exp(Θ^×)`, with `Θ` built in the Lie algebra
+//!   from stage rates corrected by [`dexp_inv`]; the Euclidean part takes the classical
+//!   RK4 weights. Rotations stay on SO(3) to round-off with no re-orthonormalisation.
+//! * [`Integrator::Rk4`]: classical RK4 on the nine entries of each rotation matrix,
+//!   the non-geometric comparison: its rotations drift off SO(3) at `O(h⁴)` per unit time.
+
+use crate::math::{dexp_inv, hat, so3_exp};
+use crate::model::{Derivative, Input, Model, Params, State, derivative};
+use nalgebra::{SVector, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Which integration scheme advances the state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Runge–Kutta–Munthe-Kaas, order 4, rotation-preserving.
+    #[default]
+    Rkmk4,
+    /// Classical Runge–Kutta, order 4, on the matrix entries (not rotation-preserving).
+    Rk4,
+}
+
+/// A tangent increment in local coordinates: `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`.
+pub(crate) type Tangent = SVector<f64, 20>;
+
+#[inline]
+fn v3(t: &Tangent, i: usize) -> Vector3<f64> {
+    Vector3::new(t[i], t[i + 1], t[i + 2])
+}
+
+#[inline]
+fn put3(t: &mut Tangent, i: usize, v: &Vector3<f64>) {
+    t[i] = v.x;
+    t[i + 1] = v.y;
+    t[i + 2] = v.z;
+}
+
+/// The Lie-algebra rate of a stage: rotation rates corrected by `dexp⁻¹` at the
+/// stage's offset `Θ` (zero for the first stage).
+#[inline]
+pub(crate) fn stage_rate(d: &Derivative, offset: &Tangent, first: bool) -> Tangent {
+    let mut k = Tangent::zeros();
+    k[0] = d.rho_dot;
+    k[1] = d.rho_ddot;
+    let (th_l, th_pl) = if first {
+        (d.omega_l, d.omega_pl)
+    } else {
+        (dexp_inv(&v3(offset, 2), &d.omega_l), dexp_inv(&v3(offset, 8), &d.omega_pl))
+    };
+    put3(&mut k, 2, &th_l);
+    put3(&mut k, 5, &d.omega_l_dot);
+    put3(&mut k, 8, &th_pl);
+    put3(&mut k, 11, &d.omega_pl_dot);
+    put3(&mut k, 14, &d.s_dot);
+    put3(&mut k, 17, &d.s_ddot);
+    k
+}
+
+/// `y ⊕ Θ`: rotations by the exponential, everything else by addition.
+#[inline]
+pub(crate) fn retract(y: &State, t: &Tangent) -> State {
+    State {
+        rho: y.rho + t[0],
+        rho_dot: y.rho_dot + t[1],
+        r_l: y.r_l * so3_exp(&v3(t, 2)),
+        omega_l: y.omega_l + v3(t, 5),
+        r_pl: y.r_pl * so3_exp(&v3(t, 8)),
+        omega_pl: y.omega_pl + v3(t, 11),
+        s: y.s + v3(t, 14),
+        s_dot: y.s_dot + v3(t, 17),
+    }
+}
+
+/// One RKMK4 step of size `h` from time `t`; `input(t, x)` is evaluated at every stage.
+#[inline]
+pub fn rkmk4_step<F>(params: &Params, model: Model, y: &State, t: f64, h: f64, input: &mut F) -> State
+where
+    F: FnMut(f64, &State) -> Input,
+{
+    let d1 = derivative(params, model, y, &input(t, y));
+    let k1 = stage_rate(&d1, &Tangent::zeros(), true);
+    let o2 = k1 * (0.5 * h);
+    let y2 = retract(y, &o2);
+    let k2 = stage_rate(&derivative(params, model, &y2, &input(t + 0.5 * h, &y2)), &o2, false);
+    let o3 = k2 * (0.5 * h);
+    let y3 = retract(y, &o3);
+    let k3 = stage_rate(&derivative(params, model, &y3, &input(t + 0.5 * h, &y3)), &o3, false);
+    let o4 = k3 * h;
+    let y4 = retract(y, &o4);
+    let k4 = stage_rate(&derivative(params, model, &y4, &input(t + h, &y4)), &o4, false);
+    retract(y, &((k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)))
+}
+
+/// The state as a flat vector, rotations by their nine entries (column-major).
+type Flat = SVector<f64, 32>;
+
+fn flatten(x: &State) -> Flat {
+    let mut f = Flat::zeros();
+    f[0] = x.rho;
+    f[1] = x.rho_dot;
+    f.fixed_rows_mut::<9>(2).copy_from_slice(x.r_l.as_slice());
+    f.fixed_rows_mut::<3>(11).copy_from(&x.omega_l);
+    f.fixed_rows_mut::<9>(14).copy_from_slice(x.r_pl.as_slice());
+    f.fixed_rows_mut::<3>(23).copy_from(&x.omega_pl);
+    f.fixed_rows_mut::<3>(26).copy_from(&x.s);
+    f.fixed_rows_mut::<3>(29).copy_from(&x.s_dot);
+    f
+}
+
+fn unflatten(f: &Flat) -> State {
+    State {
+        rho: f[0],
+        rho_dot: f[1],
+        r_l: nalgebra::Matrix3::from_column_slice(f.fixed_rows::<9>(2).as_slice()),
+        omega_l: f.fixed_rows::<3>(11).into(),
+        r_pl: nalgebra::Matrix3::from_column_slice(f.fixed_rows::<9>(14).as_slice()),
+        omega_pl: f.fixed_rows::<3>(23).into(),
+        s: f.fixed_rows::<3>(26).into(),
+        s_dot: f.fixed_rows::<3>(29).into(),
+    }
+}
+
+fn flat_rate(x: &State, d: &Derivative) -> Flat {
+    let mut f = Flat::zeros();
+    f[0] = d.rho_dot;
+    f[1] = d.rho_ddot;
+    f.fixed_rows_mut::<9>(2).copy_from_slice((x.r_l * hat(&d.omega_l)).as_slice());
+    f.fixed_rows_mut::<3>(11).copy_from(&d.omega_l_dot);
+    f.fixed_rows_mut::<9>(14).copy_from_slice((x.r_pl * hat(&d.omega_pl)).as_slice());
+    f.fixed_rows_mut::<3>(23).copy_from(&d.omega_pl_dot);
+    f.fixed_rows_mut::<3>(26).copy_from(&d.s_dot);
+    f.fixed_rows_mut::<3>(29).copy_from(&d.s_ddot);
+    f
+}
+
+/// One classical RK4 step on the flattened state (the non-geometric comparison).
+pub fn rk4_step<F>(params: &Params, model: Model, y: &State, t: f64, h: f64, input: &mut F) -> State
+where
+    F: FnMut(f64, &State) -> Input,
+{
+    let mut rate = |tt: f64, f: &Flat| {
+        let x = unflatten(f);
+        flat_rate(&x, &derivative(params, model, &x, &input(tt, &x)))
+    };
+    let y0 = flatten(y);
+    let k1 = rate(t, &y0);
+    let k2 = rate(t + 0.5 * h, &(y0 + k1 * (0.5 * h)));
+    let k3 = rate(t + 0.5 * h, &(y0 + k2 * (0.5 * h)));
+    let k4 = rate(t + h, &(y0 + k3 * h));
+    unflatten(&(y0 + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)))
+}
+
+impl Integrator {
+    /// Advance `y` from time `t` by one step `h`, evaluating `input(t, x)` at each stage
+    /// (state feedback and time-varying open-loop inputs alike).
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::{Integrator, Input, Model, Params, math::orthogonality_error};
+    /// let p = Params::default();
+    /// let mut x = rmp_core::scenario::paper_initial_state();
+    /// for i in 0..1000 {
+    ///     x = Integrator::Rkmk4.step(&p, Model::Full, &x, i as f64 * 1e-3, 1e-3, &mut |_, _| Input::ZERO);
+    /// }
+    /// assert!(orthogonality_error(&x.r_l) < 1e-13);
+    /// ```
+    #[inline]
+    pub fn step<F>(self, params: &Params, model: Model, y: &State, t: f64, h: f64, input: &mut F) -> State
+    where
+        F: FnMut(f64, &State) -> Input,
+    {
+        match self {
+            Integrator::Rkmk4 => rkmk4_step(params, model, y, t, h, input),
+            Integrator::Rk4 => rk4_step(params, model, y, t, h, input),
+        }
+    }
+
+    /// Integrate `n` steps of size `h` from `(t0, y)`, calling `observe(t, x)` after each.
+    pub fn integrate<F, O>(
+        self,
+        params: &Params,
+        model: Model,
+        y: &State,
+        t0: f64,
+        h: f64,
+        n: usize,
+        input: &mut F,
+        mut observe: O,
+    ) -> State
+    where
+        F: FnMut(f64, &State) -> Input,
+        O: FnMut(f64, &State),
+    {
+        let mut x = *y;
+        for i in 0..n {
+            let t = t0 + i as f64 * h;
+            x = self.step(params, model, &x, t, h, input);
+            observe(t + h, &x);
+        }
+        x
+    }
+}

@@ -1,0 +1,47 @@
+//! Total energy and the power that the inputs and the hip damper deliver: the
+//! identity `dE/dt = f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL` (NOTES.md) is the
+//! strongest single check of the equations of motion.
+
+use crate::model::{Input, Model, Params, State};
+
+/// Kinetic energy `T` of the Lagrangian (8):
+/// `½ m ρ̇² + ½ Ω_Lᵀ J_L(ρ) Ω_L + ½ Ω_Pᵀ J_P(s) Ω_P + m_p ṡᵀ ṡ`.
+pub fn kinetic_energy(params: &Params, state: &State) -> f64 {
+    let omega_p = state.omega_p();
+    0.5 * params.total_mass() * state.rho_dot * state.rho_dot
+        + 0.5 * state.omega_l.dot(&(params.j_l(state.rho) * state.omega_l))
+        + 0.5 * omega_p.dot(&(params.j_p(&state.s) * omega_p))
+        + params.m_p * state.s_dot.norm_squared()
+}
+
+/// Gravitational potential energy `V = −m g ρ e3ᵀ Γ_L` (eq. 7), zero at the ankle height.
+pub fn potential_energy(params: &Params, state: &State) -> f64 {
+    -params.total_mass() * params.g * state.rho * state.gamma_l().z
+}
+
+/// Total mechanical energy `E = T + V`.
+///
+/// # Example
+/// ```
+/// let p = rmp_core::Params::default();
+/// let x = rmp_core::scenario::paper_initial_state();
+/// // At rest, E is the potential: m g ρ cos Φ above the ankle.
+/// let e = rmp_core::energy(&p, &x);
+/// assert!((e - p.total_mass() * p.g * x.rho * x.tilt().cos()).abs() < 1e-12);
+/// ```
+pub fn energy(params: &Params, state: &State) -> f64 {
+    kinetic_energy(params, state) + potential_energy(params, state)
+}
+
+/// The rate `dE/dt` that the identity predicts: power of the inputs minus the hip
+/// dissipation, `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`. For the fixed masses
+/// `ṡ = 0`; for the two-DOF ankle the constraint torque does no work, and only the
+/// commanded part of `τ_L` counts (its `n` component meets `nᵀ Ω_L = 0`).
+pub fn power(params: &Params, model: Model, state: &State, input: &Input) -> f64 {
+    let s_power = match model {
+        Model::FixedMasses => 0.0,
+        _ => input.u_s.dot(&state.s_dot),
+    };
+    input.f_l * state.rho_dot + input.tau_l.dot(&state.omega_l) + s_power
+        - state.omega_pl.dot(&(params.d * state.omega_pl))
+}

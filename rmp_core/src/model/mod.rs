@@ -1,0 +1,11 @@
+//! The RMP model: parameters, state, equations of motion and energy.
+
+mod dynamics;
+mod energy;
+mod params;
+mod state;
+
+pub use dynamics::{Derivative, Model, cardan_angles, cardan_attitude, cardan_beta, derivative};
+pub use energy::{energy, kinetic_energy, potential_energy, power};
+pub use params::Params;
+pub use state::{Input, State};

@@ -1,0 +1,154 @@
+//! Physical parameters of the RMP (Section 3.2.2) with the paper's Section 5 values
+//! (a NAO-like robot) as defaults.
+
+use crate::error::{self, Result, RmpError};
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Mass and inertia properties, the hip damping and the mechanical limits.
+///
+/// Units are SI: kg, kg·m², N·m·s/rad, m/s², m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Params {
+    /// Leg mass `m_L` (kg).
+    pub m_l: f64,
+    /// Leg inertia `J_L0` about the CoM, in {L} (kg·m²).
+    #[serde(with = "crate::serde_mat")]
+    pub j_l0: Matrix3<f64>,
+    /// Mass `m_p` of **each** of the six proof masses (kg); `m = 6 m_p + m_L`.
+    pub m_p: f64,
+    /// Inertia `J_P0` of the PMA frame without its proof masses, in {P} (kg·m²).
+    #[serde(with = "crate::serde_mat")]
+    pub j_p0: Matrix3<f64>,
+    /// Hip damping `D` (τ_D = −D Ω_PL), in {P} (N·m·s/rad). May be zero (no damping)
+    /// but must then be exactly zero; otherwise symmetric positive definite.
+    #[serde(with = "crate::serde_mat")]
+    pub d: Matrix3<f64>,
+    /// Gravitational acceleration `g` (m/s²); gravity points along `+e3`.
+    pub g: f64,
+    /// Shortest leg length `ρ` the telescopic leg reaches (m).
+    pub rho_min: f64,
+    /// Longest leg length (m).
+    pub rho_max: f64,
+    /// Smallest proof-mass position `s_i` on its track (m).
+    pub s_min: f64,
+    /// Largest proof-mass position `s_i` on its track (m).
+    pub s_max: f64,
+}
+
+impl Default for Params {
+    /// The paper's Section 5 values, `D = 0.03 I`, `g = 9.81`, and limits that
+    /// contain the paper's trajectory with margin.
+    fn default() -> Self {
+        Self {
+            m_l: 0.882,
+            j_l0: Matrix3::from_diagonal(&Vector3::new(0.98, 0.91, 0.63)) * 0.5,
+            m_p: 0.32,
+            j_p0: Matrix3::new(
+                0.2126, 0.0004, -0.0002, //
+                0.0004, 0.2042, 0.0010, //
+                -0.0002, 0.0010, 0.2246,
+            ),
+            d: Matrix3::identity() * 0.03,
+            g: 9.81,
+            rho_min: 0.2,
+            rho_max: 0.5,
+            s_min: 0.0,
+            s_max: 0.15,
+        }
+    }
+}
+
+impl Params {
+    /// Total mass `m = 6 m_p + m_L` (Section 3.2.2).
+    ///
+    /// # Example
+    /// ```
+    /// let p = rmp_core::Params::default();
+    /// assert!((p.total_mass() - 2.802).abs() < 1e-12);
+    /// ```
+    #[inline]
+    pub fn total_mass(&self) -> f64 {
+        6.0 * self.m_p + self.m_l
+    }
+
+    /// Leg inertia about the ankle, `J_L(ρ) = J_L0 − m ρ² (e3^×)²` (eq. 8), that is
+    /// `J_L0 + m ρ² diag(1, 1, 0)`.
+    ///
+    /// # Example
+    /// ```
+    /// let p = rmp_core::Params::default();
+    /// let j = p.j_l(0.35);
+    /// assert!((j[(0, 0)] - (0.49 + 2.802 * 0.35 * 0.35)).abs() < 1e-12);
+    /// assert_eq!(j[(2, 2)], p.j_l0[(2, 2)]); // no change about the leg axis
+    /// ```
+    #[inline]
+    pub fn j_l(&self, rho: f64) -> Matrix3<f64> {
+        let mr2 = self.total_mass() * rho * rho;
+        let mut j = self.j_l0;
+        j[(0, 0)] += mr2;
+        j[(1, 1)] += mr2;
+        j
+    }
+
+    /// PMA inertia `J_P(s) = J_P0 + K_P(s)`, `K_P = −2 m_p Σ s_i² (e_i^×)²
+    /// = 2 m_p diag(s2² + s3², s1² + s3², s1² + s2²)` (eqs. 5, 8; NOTES.md, erratum 2).
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let p = rmp_core::Params::default();
+    /// let s = Vector3::new(0.1, 0.0, 0.0);
+    /// let k = p.j_p(&s) - p.j_p0;
+    /// assert!((k[(1, 1)] - 2.0 * 0.32 * 0.01).abs() < 1e-15 && k[(0, 0)] == 0.0);
+    /// ```
+    #[inline]
+    pub fn j_p(&self, s: &Vector3<f64>) -> Matrix3<f64> {
+        let q = s.component_mul(s) * (2.0 * self.m_p);
+        let mut j = self.j_p0;
+        j[(0, 0)] += q.y + q.z;
+        j[(1, 1)] += q.x + q.z;
+        j[(2, 2)] += q.x + q.y;
+        j
+    }
+
+    /// Check every field: positive masses and `g`, symmetric positive-definite
+    /// inertias, a damping that is zero or symmetric positive definite, and ordered
+    /// limits with `ρ_min > 0`.
+    ///
+    /// # Example
+    /// ```
+    /// let mut p = rmp_core::Params::default();
+    /// assert!(p.validate().is_ok());
+    /// p.m_p = -1.0;
+    /// assert!(p.validate().unwrap_err().to_string().contains("m_p"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        error::positive("params.m_l", self.m_l)?;
+        error::positive("params.m_p", self.m_p)?;
+        error::positive("params.g", self.g)?;
+        error::spd("params.j_l0", &self.j_l0)?;
+        error::spd("params.j_p0", &self.j_p0)?;
+        if self.d != Matrix3::zeros() {
+            error::spd("params.d", &self.d)?;
+        }
+        error::positive("params.rho_min", self.rho_min)?;
+        error::finite("params.rho_max", [self.rho_max])?;
+        if self.rho_max <= self.rho_min {
+            return Err(RmpError::Invalid {
+                field: "params.rho_max".into(),
+                why: format!("must exceed rho_min = {}", self.rho_min),
+            });
+        }
+        error::finite("params.s_min", [self.s_min])?;
+        error::finite("params.s_max", [self.s_max])?;
+        if self.s_max <= self.s_min {
+            return Err(RmpError::Invalid {
+                field: "params.s_max".into(),
+                why: format!("must exceed s_min = {}", self.s_min),
+            });
+        }
+        Ok(())
+    }
+}

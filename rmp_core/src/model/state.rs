@@ -1,0 +1,147 @@
+//! The RMP state `(ρ, ρ̇, R_L, Ω_L, R_PL, Ω_PL, s, ṡ)` on `TC` (Section 3.2.1), and
+//! the inputs `(f_L, τ_L, u_s)` of Proposition 1.
+
+use crate::error::{self, Result};
+use crate::math::{self, ROTATION_TOL};
+use crate::model::Params;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A point of the state space: 10 degrees of freedom and their rates (256 bytes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct State {
+    /// Leg length `ρ` (m).
+    pub rho: f64,
+    /// Leg extension rate `ρ̇` (m/s).
+    pub rho_dot: f64,
+    /// Leg attitude `R_L`: {L} → {I}.
+    #[serde(with = "crate::serde_mat")]
+    pub r_l: Matrix3<f64>,
+    /// Leg angular velocity `Ω_L`, in {L} (rad/s).
+    pub omega_l: Vector3<f64>,
+    /// PMA attitude relative to the leg `R_PL`: {P} → {L}.
+    #[serde(with = "crate::serde_mat")]
+    pub r_pl: Matrix3<f64>,
+    /// PMA angular velocity relative to the leg `Ω_PL`, in {P} (rad/s).
+    pub omega_pl: Vector3<f64>,
+    /// Proof-mass positions `s`, in {P} (m).
+    pub s: Vector3<f64>,
+    /// Proof-mass velocities `ṡ` (m/s).
+    pub s_dot: Vector3<f64>,
+}
+
+impl State {
+    /// A state at rest with the given configuration.
+    pub fn at_rest(rho: f64, r_l: Matrix3<f64>, r_pl: Matrix3<f64>, s: Vector3<f64>) -> Self {
+        Self {
+            rho,
+            rho_dot: 0.0,
+            r_l,
+            omega_l: Vector3::zeros(),
+            r_pl,
+            omega_pl: Vector3::zeros(),
+            s,
+            s_dot: Vector3::zeros(),
+        }
+    }
+
+    /// Reduced attitude `Γ_L = R_Lᵀ e3`: gravity seen in {L} (Section 3.2.2).
+    /// Upright is `Γ_L = −e3`, hanging `Γ_L = +e3`.
+    #[inline]
+    pub fn gamma_l(&self) -> Vector3<f64> {
+        // third row of R_L
+        Vector3::new(self.r_l[(2, 0)], self.r_l[(2, 1)], self.r_l[(2, 2)])
+    }
+
+    /// PMA inertial angular velocity `Ω_P = Ω_PL + R_PLᵀ Ω_L`, in {P} (eq. 4).
+    #[inline]
+    pub fn omega_p(&self) -> Vector3<f64> {
+        self.omega_pl + self.r_pl.tr_mul(&self.omega_l)
+    }
+
+    /// Tilt of the leg from upright, `Φ = arccos(−e3ᵀ Γ_L)` (Fig. 6), in radians,
+    /// evaluated as `atan2(‖Γ_L × e3‖, −e3ᵀ Γ_L)`, which keeps full precision near 0.
+    ///
+    /// # Example
+    /// ```
+    /// let s = rmp_core::scenario::paper_initial_state();
+    /// assert!((s.tilt().to_degrees() - 48.6).abs() < 0.05);
+    /// ```
+    #[inline]
+    pub fn tilt(&self) -> f64 {
+        let g = self.gamma_l();
+        g.x.hypot(g.y).atan2(-g.z)
+    }
+
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.rho.is_finite()
+            && self.rho_dot.is_finite()
+            && self.r_l.iter().all(|x| x.is_finite())
+            && self.omega_l.iter().all(|x| x.is_finite())
+            && self.r_pl.iter().all(|x| x.is_finite())
+            && self.omega_pl.iter().all(|x| x.is_finite())
+            && self.s.iter().all(|x| x.is_finite())
+            && self.s_dot.iter().all(|x| x.is_finite())
+    }
+
+    /// Check a user-supplied state: finite, rotations orthogonal with determinant 1
+    /// to [`ROTATION_TOL`], `ρ` and `s` within the limits of `params`.
+    ///
+    /// # Example
+    /// ```
+    /// let p = rmp_core::Params::default();
+    /// let mut s = rmp_core::scenario::paper_initial_state();
+    /// assert!(s.validate(&p).is_ok());
+    /// s.r_l *= 1.01;
+    /// assert!(s.validate(&p).unwrap_err().to_string().contains("state.r_l"));
+    /// ```
+    pub fn validate(&self, params: &Params) -> Result<()> {
+        error::in_range("state.rho", self.rho, params.rho_min, params.rho_max)?;
+        error::finite("state.rho_dot", [self.rho_dot])?;
+        error::rotation("state.r_l", &self.r_l, ROTATION_TOL)?;
+        error::finite("state.omega_l", self.omega_l.iter().copied())?;
+        error::rotation("state.r_pl", &self.r_pl, ROTATION_TOL)?;
+        error::finite("state.omega_pl", self.omega_pl.iter().copied())?;
+        for i in 0..3 {
+            error::in_range(&format!("state.s[{i}]"), self.s[i], params.s_min, params.s_max)?;
+        }
+        error::finite("state.s_dot", self.s_dot.iter().copied())?;
+        Ok(())
+    }
+
+    /// The state seen from an inertial frame rotated by `q` about `e3` (heading
+    /// change): only `R_L` changes, to `q R_L`.
+    pub fn rotated_about_gravity(&self, angle: f64) -> Self {
+        let q = math::axis_angle(&Vector3::z(), angle);
+        Self { r_l: q * self.r_l, ..*self }
+    }
+}
+
+/// The inputs of Proposition 1.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Input {
+    /// Leg force `f_L` along the leg (N).
+    pub f_l: f64,
+    /// Ankle torque `τ_L`, in {L} (N·m).
+    pub tau_l: Vector3<f64>,
+    /// Proof-mass forces `u_s`, in {P} (N).
+    pub u_s: Vector3<f64>,
+}
+
+impl Input {
+    /// No input at all.
+    pub const ZERO: Self =
+        Self { f_l: 0.0, tau_l: Vector3::new(0.0, 0.0, 0.0), u_s: Vector3::new(0.0, 0.0, 0.0) };
+
+    /// The seven inputs as `[f_L, τ_L1..3, u_s1..3]`.
+    pub fn to_array(&self) -> [f64; 7] {
+        [self.f_l, self.tau_l.x, self.tau_l.y, self.tau_l.z, self.u_s.x, self.u_s.y, self.u_s.z]
+    }
+
+    /// Inverse of [`Input::to_array`].
+    pub fn from_array(a: &[f64; 7]) -> Self {
+        Self { f_l: a[0], tau_l: Vector3::new(a[1], a[2], a[3]), u_s: Vector3::new(a[4], a[5], a[6]) }
+    }
+}
