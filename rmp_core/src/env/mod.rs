@@ -1,1 +1,23 @@
-//! placeholder
+//! `RMPBalance-v0`: the balance task as a batched environment.
+//!
+//! * [`spec`]: the configuration (one serde struct for every front end);
+//! * [`observation`]: the observation vector and its bounds;
+//! * [`action`]: the action box, the physical inputs, and Theorem 1 as an expert;
+//! * [`start`]: start states, domain randomisation and pushes;
+//! * [`reward`]: reward, success and termination;
+//! * [`batch`]: `N` envs reset and stepped together.
+
+pub mod action;
+pub mod batch;
+pub mod observation;
+pub mod reward;
+pub mod spec;
+pub mod start;
+
+pub use action::{action_to_input, expert_actions, input_to_action};
+pub use batch::{AutoresetMode, BatchEnv, EnvOutput, StepInfo};
+pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
+pub use reward::{Termination, is_success, reward, termination};
+pub use spec::{
+    ActionLimits, DomainRandomization, EnvConfig, Pushes, RewardWeights, StartDistribution, SuccessCriteria,
+};

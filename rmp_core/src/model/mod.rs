@@ -5,6 +5,7 @@ mod energy;
 mod params;
 mod state;
 
+pub(crate) use dynamics::solve_spd3;
 pub use dynamics::{Derivative, Model, cardan_angles, cardan_attitude, cardan_beta, derivative};
 pub use energy::{energy, kinetic_energy, potential_energy, power};
 pub use params::Params;

@@ -52,8 +52,8 @@ impl Default for Params {
             ),
             d: Matrix3::identity() * 0.03,
             g: 9.81,
-            rho_min: 0.2,
-            rho_max: 0.5,
+            rho_min: 0.15,
+            rho_max: 0.65,
             s_min: 0.0,
             s_max: 0.15,
         }

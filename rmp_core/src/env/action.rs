@@ -1,0 +1,53 @@
+//! The action box `[-1, 1]^7` and the physical inputs, both ways; and Theorem 1 as an
+//! expert acting through the same box.
+
+use crate::control::{Gains, theorem1};
+use crate::env::EnvConfig;
+use crate::env::observation::{ACT_DIM, decode};
+use crate::model::Input;
+use nalgebra::Vector3;
+
+/// Physical inputs of a (clipped) action: `f_L = f_min + (a0 + 1)/2 (f_max − f_min)`,
+/// `τ_L,i = a_i τ_max,i`, `u_s,i = a_{3+i} u_max,i`. Actions outside `[-1, 1]` are
+/// clipped first; the clipped action is written back to `a`.
+#[inline]
+pub fn action_to_input(config: &EnvConfig, a: &mut [f32; ACT_DIM]) -> Input {
+    for v in a.iter_mut() {
+        *v = v.clamp(-1.0, 1.0);
+    }
+    let lim = &config.action;
+    let [f0, f1] = lim.f_l;
+    let c = |i: usize| a[i] as f64;
+    Input {
+        f_l: f0 + 0.5 * (c(0) + 1.0) * (f1 - f0),
+        tau_l: Vector3::new(c(1), c(2), c(3)).component_mul(&lim.tau_l),
+        u_s: Vector3::new(c(4), c(5), c(6)).component_mul(&lim.u_s),
+    }
+}
+
+/// The action that requests `input`, clipped to the box (so saturated inputs saturate).
+#[inline]
+pub fn input_to_action(config: &EnvConfig, input: &Input, out: &mut [f32]) {
+    let lim = &config.action;
+    let [f0, f1] = lim.f_l;
+    let mut a = [0f64; ACT_DIM];
+    a[0] = 2.0 * (input.f_l - f0) / (f1 - f0) - 1.0;
+    for i in 0..3 {
+        a[1 + i] = input.tau_l[i] / lim.tau_l[i];
+        a[4 + i] = input.u_s[i] / lim.u_s[i];
+    }
+    for (o, v) in out.iter_mut().zip(a) {
+        *o = v.clamp(-1.0, 1.0) as f32;
+    }
+}
+
+/// Theorem 1 evaluated on observations (so with whatever noise they carry), with the
+/// nominal parameters of `config`, mapped into the action box. `obs` holds rows of 32,
+/// `actions` rows of 7.
+pub fn expert_actions(config: &EnvConfig, gains: &Gains, obs: &[f32], actions: &mut [f32]) {
+    for (o, a) in obs.chunks_exact(crate::env::OBS_DIM).zip(actions.chunks_exact_mut(ACT_DIM)) {
+        let x = decode(config, o);
+        let u = theorem1(&config.params, gains, &config.targets, &x);
+        input_to_action(config, &u, a);
+    }
+}

@@ -1,0 +1,478 @@
+//! `N` independent RMPs reset and stepped together: the one implementation of the task,
+//! serving the single Gymnasium env (`N = 1`), the vector env and SB3's `VecEnv`.
+//!
+//! Every env owns a ChaCha8 generator (portable and documented, unlike `StdRng`) seeded
+//! with `seed_from_u64(seed_i)`; Gymnasium's convention `seed_i = seed + i` makes env `i`
+//! of a batch identical to a single env seeded with `seed + i`, whatever `N`, the split
+//! into batches and the thread count. A step writes into buffers allocated at
+//! construction: it allocates nothing on one thread.
+
+use crate::control::lyapunov;
+use crate::env::EnvConfig;
+use crate::env::action::action_to_input;
+use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
+use crate::env::reward::{Termination, is_success, reward, termination};
+use crate::env::start::{apply_push, episode_params, sample_push, sample_start};
+use crate::error::{Result, RmpError};
+use crate::model::{Input, Params, State, energy};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::OnceLock;
+
+/// What happens to an env whose episode ended (Gymnasium's `AutoresetMode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AutoresetMode {
+    /// The step after the end resets the env (its action is ignored, reward 0).
+    #[default]
+    NextStep,
+    /// The ending step resets at once; the final observation and info are kept apart.
+    SameStep,
+    /// No automatic reset: reset ended envs with a mask.
+    Disabled,
+}
+
+/// What `info` reports about one env at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepInfo {
+    /// Tilt from upright (degrees).
+    pub tilt_deg: f64,
+    /// Theorem 1's `V = V_L + V_P` with the configured gains.
+    pub lyapunov: f64,
+    /// Total energy `E = T + V_grav` (J).
+    pub energy: f64,
+    /// Balanced within the success criteria.
+    pub is_success: bool,
+    /// Why the episode terminated, if it did.
+    pub reason: Termination,
+}
+
+/// The outputs of one env for the last reset or step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvOutput {
+    /// Observation (after any same-step reset: the new episode's first).
+    pub obs: [f32; OBS_DIM],
+    /// Reward of the step.
+    pub reward: f32,
+    /// The episode terminated at this step.
+    pub terminated: bool,
+    /// The episode hit the time limit at this step.
+    pub truncated: bool,
+    /// Info about `obs`.
+    pub info: StepInfo,
+    /// [`AutoresetMode::SameStep`]: the env ended and was reset at this step.
+    pub has_final: bool,
+    /// The last observation of the ended episode (valid when `has_final`).
+    pub final_obs: [f32; OBS_DIM],
+    /// Info about `final_obs` (valid when `has_final`).
+    pub final_info: StepInfo,
+}
+
+impl Default for EnvOutput {
+    fn default() -> Self {
+        Self {
+            obs: [0.0; OBS_DIM],
+            reward: 0.0,
+            terminated: false,
+            truncated: false,
+            info: StepInfo::default(),
+            has_final: false,
+            final_obs: [0.0; OBS_DIM],
+            final_info: StepInfo::default(),
+        }
+    }
+}
+
+/// The per-env state of the batch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Slot {
+    state: State,
+    rng: ChaCha8Rng,
+    /// Scale factors of this episode's `(m_L, m_p, J_L0, J_P0)`.
+    scales: [f64; 4],
+    steps: u32,
+    done: bool,
+}
+
+impl Slot {
+    fn params(&self, nominal: &Params) -> Params {
+        if self.scales == [1.0; 4] {
+            return *nominal;
+        }
+        let mut p = *nominal;
+        p.m_l *= self.scales[0];
+        p.m_p *= self.scales[1];
+        p.j_l0 *= self.scales[2];
+        p.j_p0 *= self.scales[3];
+        p
+    }
+}
+
+/// Below this many envs a step runs on the calling thread.
+const PARALLEL_MIN_ENVS: usize = 64;
+
+/// `N` RMPs stepped together.
+#[derive(Debug)]
+pub struct BatchEnv {
+    config: EnvConfig,
+    autoreset: AutoresetMode,
+    threads: usize,
+    pool: OnceLock<rayon::ThreadPool>,
+    slots: Vec<Slot>,
+    outputs: Vec<EnvOutput>,
+}
+
+/// A serialisable copy of a batch (for pickling and `deepcopy`).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Snapshot {
+    config: EnvConfig,
+    autoreset: AutoresetMode,
+    threads: usize,
+    slots: Vec<Slot>,
+}
+
+fn info_of(config: &EnvConfig, params: &Params, x: &State, reason: Termination) -> StepInfo {
+    StepInfo {
+        tilt_deg: x.tilt().to_degrees(),
+        lyapunov: lyapunov(params, &config.gains, &config.targets, x),
+        energy: energy(params, x),
+        is_success: reason == Termination::None && is_success(config, x),
+        reason,
+    }
+}
+
+fn observe(config: &EnvConfig, x: &State, rng: &mut ChaCha8Rng, obs: &mut [f32; OBS_DIM]) {
+    encode(config, x, obs);
+    if config.obs_noise_std > 0.0 {
+        for o in obs.iter_mut() {
+            let n: f64 = rng.sample(StandardNormal);
+            *o += (config.obs_noise_std * n) as f32;
+        }
+    }
+    // Keep observations inside the box: noise can push rotation entries past ±1.
+    crate::env::observation::clip_to_bounds(config, obs);
+}
+
+/// Start a new episode in `slot` (reseeding first if `seed` is given).
+fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>, out: &mut EnvOutput) {
+    if let Some(s) = seed {
+        slot.rng = ChaCha8Rng::seed_from_u64(s);
+    }
+    let p = episode_params(config, &mut slot.rng);
+    let n = &config.params;
+    slot.scales =
+        [p.m_l / n.m_l, p.m_p / n.m_p, p.j_l0[(0, 0)] / n.j_l0[(0, 0)], p.j_p0[(0, 0)] / n.j_p0[(0, 0)]];
+    slot.state = sample_start(config, &mut slot.rng);
+    start_episode(config, slot, &p, out);
+}
+
+fn start_episode(config: &EnvConfig, slot: &mut Slot, p: &Params, out: &mut EnvOutput) {
+    slot.steps = 0;
+    slot.done = false;
+    observe(config, &slot.state, &mut slot.rng, &mut out.obs);
+    out.reward = 0.0;
+    out.terminated = false;
+    out.truncated = false;
+    out.has_final = false;
+    out.info = info_of(config, p, &slot.state, Termination::None);
+}
+
+/// One control step of one env: push, integrate under the held input, check the end.
+#[inline]
+fn advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
+    let p = slot.params(&config.params);
+    let mut a = [0f32; ACT_DIM];
+    a.copy_from_slice(action);
+    let u: Input = action_to_input(config, &mut a);
+    let prev = slot.state;
+    let mut x = prev;
+    if let Some(j) = sample_push(config, &mut slot.rng) {
+        apply_push(&p, config.model, &mut x, &j);
+    }
+    let h = config.h();
+    let mut hold = |_: f64, _: &State| u;
+    for k in 0..config.substeps {
+        x = config.integrator.step(&p, config.model, &x, k as f64 * h, h, &mut hold);
+    }
+    let reason = termination(&p, &x);
+    if reason == Termination::NonFinite {
+        x = prev; // never let NaN reach an observation
+    }
+    slot.state = x;
+    slot.steps += 1;
+    out.reward = if reason == Termination::NonFinite { 0.0 } else { reward(config, &x, &a) as f32 };
+    out.terminated = reason != Termination::None;
+    out.truncated = !out.terminated && slot.steps >= config.max_episode_steps;
+    slot.done = out.terminated || out.truncated;
+    out.has_final = false;
+    observe(config, &x, &mut slot.rng, &mut out.obs);
+    out.info = info_of(config, &p, &x, reason);
+}
+
+fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
+    if mode == AutoresetMode::NextStep && slot.done {
+        reset_slot(config, slot, None, out);
+        return;
+    }
+    advance(config, slot, action, out);
+    if mode == AutoresetMode::SameStep && slot.done {
+        out.final_obs = out.obs;
+        out.final_info = out.info;
+        let (reward, terminated, truncated) = (out.reward, out.terminated, out.truncated);
+        reset_slot(config, slot, None, out);
+        out.reward = reward;
+        out.terminated = terminated;
+        out.truncated = truncated;
+        out.has_final = true;
+    }
+}
+
+impl BatchEnv {
+    /// A batch of `num_envs` envs; env `i` is seeded with `seed + i` and reset.
+    /// `threads` is the number of worker threads a step may use (1: the caller's only);
+    /// the pool starts at the first step that uses it, so a process can fork before.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig};
+    /// let mut env = BatchEnv::new(EnvConfig::default(), 4, 7, AutoresetMode::NextStep, 1).unwrap();
+    /// env.step(&[0.0; 28]).unwrap();
+    /// assert!(env.outputs().iter().all(|o| o.obs.iter().all(|v| v.is_finite())));
+    /// ```
+    pub fn new(
+        config: EnvConfig,
+        num_envs: usize,
+        seed: u64,
+        autoreset: AutoresetMode,
+        threads: usize,
+    ) -> Result<Self> {
+        config.validate()?;
+        if num_envs == 0 {
+            return Err(RmpError::Invalid { field: "num_envs".into(), why: "must be at least 1".into() });
+        }
+        let slot = Slot {
+            state: crate::scenario::paper_initial_state(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            scales: [1.0; 4],
+            steps: 0,
+            done: false,
+        };
+        let mut env = Self {
+            config,
+            autoreset,
+            threads: threads.max(1),
+            pool: OnceLock::new(),
+            slots: vec![slot; num_envs],
+            outputs: vec![EnvOutput::default(); num_envs],
+        };
+        let seeds: Vec<Option<u64>> = (0..num_envs as u64).map(|i| Some(seed.wrapping_add(i))).collect();
+        env.reset(Some(&seeds), None)?;
+        Ok(env)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// Number of envs `N`.
+    pub fn num_envs(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The autoreset mode.
+    pub fn autoreset(&self) -> AutoresetMode {
+        self.autoreset
+    }
+
+    /// Worker threads a step may use.
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+
+    /// Change the number of worker threads (results do not depend on it).
+    pub fn set_threads(&mut self, threads: usize) {
+        if threads.max(1) != self.threads {
+            self.threads = threads.max(1);
+            self.pool = OnceLock::new();
+        }
+    }
+
+    /// Outputs of the last reset or step, one per env.
+    pub fn outputs(&self) -> &[EnvOutput] {
+        &self.outputs
+    }
+
+    /// The current state of env `i`.
+    pub fn state(&self, i: usize) -> &State {
+        &self.slots[i].state
+    }
+
+    /// Control steps taken in env `i`'s current episode.
+    pub fn episode_steps(&self, i: usize) -> u32 {
+        self.slots[i].steps
+    }
+
+    /// The physical parameters of env `i`'s current episode.
+    pub fn episode_params(&self, i: usize) -> Params {
+        self.slots[i].params(&self.config.params)
+    }
+
+    /// Reset the envs selected by `mask` (all if `None`); `seeds[i]`, if given and `Some`,
+    /// reseeds env `i` first. Outputs of unselected envs are left as they were, except
+    /// that their step flags are cleared.
+    pub fn reset(&mut self, seeds: Option<&[Option<u64>]>, mask: Option<&[bool]>) -> Result<()> {
+        let n = self.num_envs();
+        if seeds.is_some_and(|s| s.len() != n) {
+            return Err(RmpError::Invalid { field: "seed".into(), why: format!("expected {n} seeds") });
+        }
+        if mask.is_some_and(|m| m.len() != n) {
+            return Err(RmpError::Invalid {
+                field: "reset_mask".into(),
+                why: format!("expected {n} entries"),
+            });
+        }
+        for i in 0..n {
+            let out = &mut self.outputs[i];
+            if mask.is_none_or(|m| m[i]) {
+                reset_slot(&self.config, &mut self.slots[i], seeds.and_then(|s| s[i]), out);
+            } else {
+                out.reward = 0.0;
+                out.terminated = false;
+                out.truncated = false;
+                out.has_final = false;
+            }
+        }
+        Ok(())
+    }
+
+    /// Start env `i` from a given state (validated against the nominal limits), keeping
+    /// its generator; the episode's parameters are nominal.
+    pub fn reset_to_state(&mut self, i: usize, state: &State) -> Result<()> {
+        if i >= self.num_envs() {
+            return Err(RmpError::Invalid {
+                field: "index".into(),
+                why: format!("{i} ≥ {}", self.num_envs()),
+            });
+        }
+        state.validate(&self.config.params)?;
+        if self.config.model == crate::model::Model::FixedMasses && state.s_dot != nalgebra::Vector3::zeros()
+        {
+            return Err(RmpError::Invalid {
+                field: "state.s_dot".into(),
+                why: "must be zero for fixed_masses".into(),
+            });
+        }
+        let slot = &mut self.slots[i];
+        slot.state = *state;
+        slot.scales = [1.0; 4];
+        start_episode(&self.config, slot, &self.config.params, &mut self.outputs[i]);
+        Ok(())
+    }
+
+    /// Check a batch of actions (`N × 7`, finite) without changing anything.
+    pub fn check_actions(&self, actions: &[f32]) -> Result<()> {
+        let want = self.num_envs() * ACT_DIM;
+        if actions.len() != want {
+            return Err(RmpError::Invalid {
+                field: "actions".into(),
+                why: format!(
+                    "expected {} × {ACT_DIM} = {want} values, got {}",
+                    self.num_envs(),
+                    actions.len()
+                ),
+            });
+        }
+        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(RmpError::Invalid {
+                field: "actions".into(),
+                why: format!("non-finite value at env {}, component {}", k / ACT_DIM, k % ACT_DIM),
+            });
+        }
+        Ok(())
+    }
+
+    /// Step every env with its row of `actions` (`N × 7`, row-major), after checking them.
+    pub fn step(&mut self, actions: &[f32]) -> Result<()> {
+        self.check_actions(actions)?;
+        let (config, mode) = (&self.config, self.autoreset);
+        let work = |((slot, out), act): ((&mut Slot, &mut EnvOutput), &[f32])| {
+            step_one(config, mode, slot, act, out)
+        };
+        if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
+            let pool = self.pool.get_or_init(|| {
+                rayon::ThreadPoolBuilder::new().num_threads(self.threads).build().expect("thread pool starts")
+            });
+            let (slots, outputs) = (&mut self.slots, &mut self.outputs);
+            pool.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(outputs.par_iter_mut())
+                    .zip(actions.par_chunks_exact(ACT_DIM))
+                    .with_min_len(PARALLEL_MIN_ENVS / 2)
+                    .for_each(work)
+            });
+        } else {
+            self.slots
+                .iter_mut()
+                .zip(self.outputs.iter_mut())
+                .zip(actions.chunks_exact(ACT_DIM))
+                .for_each(work);
+        }
+        Ok(())
+    }
+
+    /// The whole batch as JSON: configuration, states, generators and counters.
+    pub fn snapshot(&self) -> String {
+        serde_json::to_string(&Snapshot {
+            config: self.config,
+            autoreset: self.autoreset,
+            threads: self.threads,
+            slots: self.slots.clone(),
+        })
+        .expect("snapshot serialises")
+    }
+
+    /// Rebuild a batch from [`BatchEnv::snapshot`]; outputs are recomputed from the states
+    /// without drawing from the generators (observation noise is not replayed).
+    pub fn from_snapshot(json: &str) -> Result<Self> {
+        let s: Snapshot = serde_json::from_str(json)
+            .map_err(|e| RmpError::Invalid { field: "snapshot".into(), why: e.to_string() })?;
+        s.config.validate()?;
+        let outputs = s
+            .slots
+            .iter()
+            .map(|slot| {
+                let p = slot.params(&s.config.params);
+                let mut o = EnvOutput::default();
+                encode(&s.config, &slot.state, &mut o.obs);
+                o.info = info_of(&s.config, &p, &slot.state, termination(&p, &slot.state));
+                o
+            })
+            .collect();
+        Ok(Self {
+            config: s.config,
+            autoreset: s.autoreset,
+            threads: s.threads,
+            pool: OnceLock::new(),
+            slots: s.slots,
+            outputs,
+        })
+    }
+}
+
+impl Clone for BatchEnv {
+    fn clone(&self) -> Self {
+        Self {
+            config: self.config,
+            autoreset: self.autoreset,
+            threads: self.threads,
+            pool: OnceLock::new(),
+            slots: self.slots.clone(),
+            outputs: self.outputs.clone(),
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! The reward, the success test and the reasons an episode ends.
+
+use crate::env::EnvConfig;
+use crate::env::observation::rates_within_limits;
+use crate::model::{Params, State};
+use serde::{Deserialize, Serialize};
+
+/// Why an episode terminated (`info["reason"]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[repr(u8)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// Still running (or truncated by the time limit).
+    #[default]
+    None = 0,
+    /// The leg fell: tilt ≥ 90°, the CoM reached the ground plane.
+    Fell = 1,
+    /// `ρ` left `[ρ_min, ρ_max]`.
+    LegLimit = 2,
+    /// A proof mass left `[s_min, s_max]`.
+    MassLimit = 3,
+    /// A rate left the observation bounds.
+    VelocityLimit = 4,
+    /// The state became NaN or infinite; the last finite state is kept.
+    NonFinite = 5,
+}
+
+impl Termination {
+    /// The names of the reasons, indexed by their code.
+    pub const NAMES: [&'static str; 6] =
+        ["", "fell", "leg_limit", "mass_limit", "velocity_limit", "non_finite"];
+
+    /// The reason's name, as reported in `info["reason"]`.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// Check the state against the episode-ending conditions, in order of precedence.
+#[inline]
+pub fn termination(params: &Params, x: &State) -> Termination {
+    if !x.is_finite() {
+        Termination::NonFinite
+    } else if x.r_l[(2, 2)] >= 0.0 {
+        // −e3ᵀ Γ_L ≤ 0 ⇔ tilt ≥ 90°
+        Termination::Fell
+    } else if x.rho < params.rho_min || x.rho > params.rho_max {
+        Termination::LegLimit
+    } else if (0..3).any(|i| x.s[i] < params.s_min || x.s[i] > params.s_max) {
+        Termination::MassLimit
+    } else if !rates_within_limits(x) {
+        Termination::VelocityLimit
+    } else {
+        Termination::None
+    }
+}
+
+/// The reward `r = 1 − Σ_k w_k c_k ∈ [0, 1]` with costs `c_k ∈ [0, 1]`:
+///
+/// * tilt `c = min(1, Φ / 90°)`,
+/// * leg length `c = min(1, ((ρ − ρ_e)/rho_scale)²)`,
+/// * proof masses `c = min(1, ‖s − s_e‖² / s_scale²)`,
+/// * motion `c = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)`,
+/// * effort `c = ‖a‖²/7` for the clipped action `a ∈ [-1, 1]^7`.
+///
+/// Heading does not enter: `Φ` depends on `Γ_L` alone.
+#[inline]
+pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
+    let w = &config.reward;
+    let t = &config.targets;
+    let tilt = (x.tilt() / std::f64::consts::FRAC_PI_2).min(1.0);
+    let dr = (x.rho - t.rho_e) / w.rho_scale;
+    let ds = (x.s - t.s_e).norm_squared() / (w.s_scale * w.s_scale);
+    let motion = (x.rho_dot / 0.5).powi(2)
+        + x.omega_l.norm_squared()
+        + 0.25 * x.omega_pl.norm_squared()
+        + 4.0 * x.s_dot.norm_squared();
+    let effort = action.iter().map(|a| (*a as f64) * (*a as f64)).sum::<f64>() / 7.0;
+    1.0 - w.tilt * tilt
+        - w.rho * (dr * dr).min(1.0)
+        - w.s * ds.min(1.0)
+        - w.velocity * motion.min(1.0)
+        - w.effort * effort.min(1.0)
+}
+
+/// Balanced: upright within `success.tilt_deg`, `‖Ω_L‖ ≤ success.omega_l`, and
+/// `|ρ − ρ_e| ≤ success.rho_error`.
+#[inline]
+pub fn is_success(config: &EnvConfig, x: &State) -> bool {
+    let s = &config.success;
+    x.tilt().to_degrees() <= s.tilt_deg
+        && x.omega_l.norm() <= s.omega_l
+        && (x.rho - config.targets.rho_e).abs() <= s.rho_error
+}

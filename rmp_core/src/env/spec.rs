@@ -1,0 +1,316 @@
+//! The task `RMPBalance-v0`, declared apart from its reset/step logic (in the manner
+//! of envpool's specs): every default, limit and weight lives in [`EnvConfig`].
+
+use crate::control::{Gains, Targets};
+use crate::error::{self, Result, RmpError};
+use crate::integrator::Integrator;
+use crate::model::{Model, Params};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Actuator limits that map the action box `[-1, 1]^7` to physical inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActionLimits {
+    /// Leg-force range `[f_min, f_max]` (N); `a0 ∈ [-1, 1]` maps affinely onto it, so
+    /// `a0 = 0` is its midpoint (≈ `m g`, gravity support, by default).
+    pub f_l: [f64; 2],
+    /// Largest ankle torque per axis (N·m): `τ_L,i = a_i τ_max,i`.
+    pub tau_l: Vector3<f64>,
+    /// Largest proof-mass force per axis (N): `u_s,i = a_i u_max,i`.
+    pub u_s: Vector3<f64>,
+}
+
+impl Default for ActionLimits {
+    /// `f_L ∈ [0, 55] N` (midpoint 27.5 N ≈ m g = 27.49 N), `|τ_L,i| ≤ 15 N·m`,
+    /// `|u_s,i| ≤ 2 N`: Theorem 1 with the paper's gains stays unsaturated on
+    /// nearly all of the default start distribution (README: "Actuator limits").
+    fn default() -> Self {
+        Self { f_l: [0.0, 55.0], tau_l: Vector3::repeat(15.0), u_s: Vector3::repeat(2.0) }
+    }
+}
+
+/// How episodes start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartDistribution {
+    /// Largest tilt from upright (degrees); the tilt is uniform in `[0, max_tilt_deg]`
+    /// about a uniformly random horizontal axis (the paper starts at 48.6°).
+    pub max_tilt_deg: f64,
+    /// Uniformly random heading (rotation about gravity) of the leg; ignored by the
+    /// two-DOF ankle, whose mount fixes the heading.
+    pub random_heading: bool,
+    /// Uniformly random PMA attitude `R_PL` (else the identity).
+    pub random_pma_attitude: bool,
+    /// `ρ − ρ_e` is uniform in `±rho_spread` (m).
+    pub rho_spread: f64,
+    /// Each `s_i − s_e,i` is uniform in `±s_spread` (m).
+    pub s_spread: f64,
+    /// `ρ̇` is uniform in `±rho_dot_max` (m/s).
+    pub rho_dot_max: f64,
+    /// Each component of `Ω_L` is uniform in `±omega_l_max` (rad/s).
+    pub omega_l_max: f64,
+    /// Each component of `Ω_PL` is uniform in `±omega_pl_max` (rad/s).
+    pub omega_pl_max: f64,
+    /// Each `ṡ_i` is uniform in `±s_dot_max` (m/s).
+    pub s_dot_max: f64,
+}
+
+impl Default for StartDistribution {
+    fn default() -> Self {
+        Self {
+            max_tilt_deg: 50.0,
+            random_heading: true,
+            random_pma_attitude: true,
+            rho_spread: 0.05,
+            s_spread: 0.02,
+            rho_dot_max: 0.05,
+            omega_l_max: 0.1,
+            omega_pl_max: 0.2,
+            s_dot_max: 0.01,
+        }
+    }
+}
+
+/// Per-episode randomisation of the physical parameters (the expert keeps nominal ones).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DomainRandomization {
+    /// `m_L` and `m_p` are each scaled by `1 + U(−mass_frac, mass_frac)`.
+    pub mass_frac: f64,
+    /// `J_L0` and `J_P0` are each scaled by `1 + U(−inertia_frac, inertia_frac)`.
+    pub inertia_frac: f64,
+}
+
+/// Random pushes: horizontal impulses applied at the CoM.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Pushes {
+    /// Probability of a push at each control step.
+    pub probability: f64,
+    /// Impulse magnitude range `[min, max]` (N·s), uniform; direction uniform horizontal.
+    pub impulse: [f64; 2],
+}
+
+/// Weights of the reward terms (README: "Rewards"); they must sum to at most 1 so that
+/// the reward lies in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardWeights {
+    /// Weight of the tilt term `min(1, Φ / 90°)`.
+    pub tilt: f64,
+    /// Weight of the leg-length term `min(1, ((ρ − ρ_e) / rho_scale)²)`.
+    pub rho: f64,
+    /// Weight of the proof-mass term `min(1, ‖s − s_e‖² / s_scale²)`.
+    pub s: f64,
+    /// Weight of the motion term `min(1, (ρ̇/0.5)² + ‖Ω_L‖² + (‖Ω_PL‖/2)² + ‖ṡ/0.5‖²)`.
+    pub velocity: f64,
+    /// Weight of the effort term `‖a‖² / 7` (clipped action).
+    pub effort: f64,
+    /// Scale of the leg-length error (m).
+    pub rho_scale: f64,
+    /// Scale of the proof-mass error (m).
+    pub s_scale: f64,
+}
+
+impl Default for RewardWeights {
+    fn default() -> Self {
+        Self { tilt: 0.5, rho: 0.1, s: 0.1, velocity: 0.15, effort: 0.15, rho_scale: 0.05, s_scale: 0.03 }
+    }
+}
+
+/// What counts as a balanced end of episode (`info["is_success"]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SuccessCriteria {
+    /// Tilt at most this (degrees).
+    pub tilt_deg: f64,
+    /// `‖Ω_L‖` at most this (rad/s).
+    pub omega_l: f64,
+    /// `|ρ − ρ_e|` at most this (m).
+    pub rho_error: f64,
+}
+
+impl Default for SuccessCriteria {
+    fn default() -> Self {
+        Self { tilt_deg: 2.0, omega_l: 0.1, rho_error: 0.02 }
+    }
+}
+
+/// The complete configuration of `RMPBalance-v0`: the one source of truth that the CLI,
+/// Gymnasium, SB3 and the benchmark all build.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Mechanism variant.
+    pub model: Model,
+    /// Nominal physical parameters.
+    pub params: Params,
+    /// The upright target set `S_L`.
+    pub targets: Targets,
+    /// Integration scheme.
+    pub integrator: Integrator,
+    /// Control period (s): 0.02, i.e. 50 Hz.
+    pub dt: f64,
+    /// Integrator steps per control step: 2, a physics step of 0.01 s.
+    pub substeps: u32,
+    /// Episode length in control steps before truncation: 1000 (20 s).
+    pub max_episode_steps: u32,
+    /// Actuator limits.
+    pub action: ActionLimits,
+    /// Start distribution.
+    pub start: StartDistribution,
+    /// Domain randomisation.
+    pub randomization: DomainRandomization,
+    /// Random pushes.
+    pub pushes: Pushes,
+    /// Standard deviation of Gaussian noise added to each observation component.
+    pub obs_noise_std: f64,
+    /// Reward weights.
+    pub reward: RewardWeights,
+    /// Success criteria.
+    pub success: SuccessCriteria,
+    /// Theorem 1 gains: those of the Lyapunov value reported in `info`, and of the
+    /// default expert.
+    pub gains: Gains,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            model: Model::Full,
+            params: Params::default(),
+            targets: Targets::default(),
+            integrator: Integrator::Rkmk4,
+            dt: 0.02,
+            substeps: 2,
+            max_episode_steps: 1000,
+            action: ActionLimits::default(),
+            start: StartDistribution::default(),
+            randomization: DomainRandomization::default(),
+            pushes: Pushes::default(),
+            obs_noise_std: 0.0,
+            reward: RewardWeights::default(),
+            success: SuccessCriteria::default(),
+            gains: Gains::default(),
+        }
+    }
+}
+
+fn nonneg(field: &str, v: f64) -> Result<()> {
+    error::in_range(field, v, 0.0, f64::MAX)
+}
+
+impl EnvConfig {
+    /// The integrator step `h = dt / substeps`.
+    #[inline]
+    pub fn h(&self) -> f64 {
+        self.dt / self.substeps as f64
+    }
+
+    /// Check every field; the error names the first offending one.
+    ///
+    /// # Example
+    /// ```
+    /// let mut c = rmp_core::env::EnvConfig::default();
+    /// assert!(c.validate().is_ok());
+    /// c.dt = 0.0;
+    /// assert!(c.validate().unwrap_err().to_string().contains("dt"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        self.params.validate()?;
+        self.targets.validate(&self.params)?;
+        error::positive("dt", self.dt)?;
+        if self.substeps == 0 {
+            return Err(RmpError::Invalid { field: "substeps".into(), why: "must be at least 1".into() });
+        }
+        if self.max_episode_steps == 0 {
+            return Err(RmpError::Invalid {
+                field: "max_episode_steps".into(),
+                why: "must be at least 1".into(),
+            });
+        }
+        let [f0, f1] = self.action.f_l;
+        error::finite("action.f_l", [f0, f1])?;
+        if f1 <= f0 {
+            return Err(RmpError::Invalid { field: "action.f_l".into(), why: "need f_min < f_max".into() });
+        }
+        for i in 0..3 {
+            error::positive(&format!("action.tau_l[{i}]"), self.action.tau_l[i])?;
+            error::positive(&format!("action.u_s[{i}]"), self.action.u_s[i])?;
+        }
+        let st = &self.start;
+        error::in_range("start.max_tilt_deg", st.max_tilt_deg, 0.0, 89.0)?;
+        for (f, v) in [
+            ("start.rho_spread", st.rho_spread),
+            ("start.s_spread", st.s_spread),
+            ("start.rho_dot_max", st.rho_dot_max),
+            ("start.omega_l_max", st.omega_l_max),
+            ("start.omega_pl_max", st.omega_pl_max),
+            ("start.s_dot_max", st.s_dot_max),
+        ] {
+            nonneg(f, v)?;
+        }
+        let p = &self.params;
+        let t = &self.targets;
+        if t.rho_e - st.rho_spread < p.rho_min || t.rho_e + st.rho_spread > p.rho_max {
+            return Err(RmpError::Invalid {
+                field: "start.rho_spread".into(),
+                why: "rho_e ± rho_spread must lie within [rho_min, rho_max]".into(),
+            });
+        }
+        if (0..3).any(|i| t.s_e[i] - st.s_spread < p.s_min || t.s_e[i] + st.s_spread > p.s_max) {
+            return Err(RmpError::Invalid {
+                field: "start.s_spread".into(),
+                why: "s_e ± s_spread must lie within [s_min, s_max]".into(),
+            });
+        }
+        error::in_range("randomization.mass_frac", self.randomization.mass_frac, 0.0, 0.9)?;
+        error::in_range("randomization.inertia_frac", self.randomization.inertia_frac, 0.0, 0.9)?;
+        error::in_range("pushes.probability", self.pushes.probability, 0.0, 1.0)?;
+        let [i0, i1] = self.pushes.impulse;
+        nonneg("pushes.impulse", i0)?;
+        if !(i1.is_finite() && i1 >= i0) {
+            return Err(RmpError::Invalid {
+                field: "pushes.impulse".into(),
+                why: "need 0 ≤ min ≤ max".into(),
+            });
+        }
+        nonneg("obs_noise_std", self.obs_noise_std)?;
+        let r = &self.reward;
+        for (f, v) in [
+            ("reward.tilt", r.tilt),
+            ("reward.rho", r.rho),
+            ("reward.s", r.s),
+            ("reward.velocity", r.velocity),
+            ("reward.effort", r.effort),
+        ] {
+            nonneg(f, v)?;
+        }
+        if r.tilt + r.rho + r.s + r.velocity + r.effort > 1.0 + 1e-12 {
+            return Err(RmpError::Invalid {
+                field: "reward".into(),
+                why: "weights must sum to at most 1 (reward in [0, 1])".into(),
+            });
+        }
+        error::positive("reward.rho_scale", r.rho_scale)?;
+        error::positive("reward.s_scale", r.s_scale)?;
+        error::positive("success.tilt_deg", self.success.tilt_deg)?;
+        error::positive("success.omega_l", self.success.omega_l)?;
+        error::positive("success.rho_error", self.success.rho_error)?;
+        self.gains.validate()
+    }
+
+    /// Parse a configuration from JSON (missing fields take their defaults) and validate it.
+    pub fn from_json(json: &str) -> Result<Self> {
+        let c: Self = serde_json::from_str(json)
+            .map_err(|e| RmpError::Invalid { field: "config".into(), why: e.to_string() })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The configuration as JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("config serialises")
+    }
+}

@@ -1,0 +1,115 @@
+//! Random draws of an episode: its start state, its physical parameters (domain
+//! randomisation), and the pushes during it. Every draw comes from the env's own
+//! generator, in a fixed order, so that a seed fixes the episode.
+
+use crate::env::EnvConfig;
+use crate::math::axis_angle;
+use crate::model::{Model, Params, State, cardan_attitude, solve_spd3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::{PI, TAU};
+
+#[inline]
+fn sym(rng: &mut ChaCha8Rng, half_width: f64) -> f64 {
+    if half_width == 0.0 { 0.0 } else { rng.random_range(-half_width..=half_width) }
+}
+
+fn sym3(rng: &mut ChaCha8Rng, half_width: f64) -> Vector3<f64> {
+    Vector3::new(sym(rng, half_width), sym(rng, half_width), sym(rng, half_width))
+}
+
+/// A uniformly random rotation (Shoemake's method from three uniforms).
+fn random_rotation(rng: &mut ChaCha8Rng) -> Matrix3<f64> {
+    let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let q = nalgebra::Quaternion::new(
+        a * (TAU * u2).sin(),
+        a * (TAU * u2).cos(),
+        b * (TAU * u3).sin(),
+        b * (TAU * u3).cos(),
+    );
+    *UnitQuaternion::from_quaternion(q).to_rotation_matrix().matrix()
+}
+
+/// The parameters of one episode: nominal, or randomised per [`crate::env::DomainRandomization`].
+pub fn episode_params(config: &EnvConfig, rng: &mut ChaCha8Rng) -> Params {
+    let dr = &config.randomization;
+    let mut p = config.params;
+    if dr.mass_frac > 0.0 || dr.inertia_frac > 0.0 {
+        p.m_l *= 1.0 + sym(rng, dr.mass_frac);
+        p.m_p *= 1.0 + sym(rng, dr.mass_frac);
+        p.j_l0 *= 1.0 + sym(rng, dr.inertia_frac);
+        p.j_p0 *= 1.0 + sym(rng, dr.inertia_frac);
+    }
+    p
+}
+
+/// A start state from [`crate::env::StartDistribution`]: tilt uniform in
+/// `[0, max_tilt_deg]` about a uniform horizontal axis, heading uniform, PMA attitude
+/// uniform on SO(3), and bounded uniform offsets and rates.
+pub fn sample_start(config: &EnvConfig, rng: &mut ChaCha8Rng) -> State {
+    let st = &config.start;
+    let t = &config.targets;
+    let tilt = rng.random_range(0.0..=st.max_tilt_deg.to_radians());
+    let azimuth = rng.random_range(0.0..TAU);
+    let heading = if st.random_heading { rng.random_range(0.0..TAU) } else { 0.0 };
+    let r_pl = if st.random_pma_attitude { random_rotation(rng) } else { Matrix3::identity() };
+    let rho = t.rho_e + sym(rng, st.rho_spread);
+    let s = t.s_e + sym3(rng, st.s_spread);
+    let rho_dot = sym(rng, st.rho_dot_max);
+    let omega = sym3(rng, st.omega_l_max);
+    let omega_pl = sym3(rng, st.omega_pl_max);
+    let s_dot = sym3(rng, st.s_dot_max);
+    let (r_l, omega_l) = match config.model {
+        Model::TwoDofAnkle => {
+            // Leg axis a = R_L e3 = (sin β, −sin α cos β, cos α cos β) for the Cardan family.
+            let a = Vector3::new(tilt.sin() * azimuth.cos(), tilt.sin() * azimuth.sin(), -tilt.cos());
+            let beta = PI - a.x.clamp(-1.0, 1.0).asin();
+            let alpha = a.y.atan2(-a.z);
+            let (alpha_dot, beta_dot) = (omega.x, omega.y);
+            let w = Vector3::new(alpha_dot * beta.cos(), beta_dot, alpha_dot * beta.sin());
+            (cardan_attitude(alpha, beta), w)
+        }
+        _ => {
+            let upright = t.e2;
+            let heading_rot = axis_angle(&Vector3::z(), heading);
+            let tilt_rot = axis_angle(&Vector3::new(azimuth.cos(), azimuth.sin(), 0.0), tilt);
+            (tilt_rot * heading_rot * upright, omega)
+        }
+    };
+    let s_dot = if config.model == Model::FixedMasses { Vector3::zeros() } else { s_dot };
+    State { rho, rho_dot, r_l, omega_l, r_pl, omega_pl, s, s_dot }
+}
+
+/// Maybe draw a push for this control step: a horizontal impulse (N·s, inertial frame).
+pub fn sample_push(config: &EnvConfig, rng: &mut ChaCha8Rng) -> Option<Vector3<f64>> {
+    let p = &config.pushes;
+    if p.probability <= 0.0 || rng.random::<f64>() >= p.probability {
+        return None;
+    }
+    let mag = rng.random_range(p.impulse[0]..=p.impulse[1]);
+    let dir = rng.random_range(0.0..TAU);
+    Some(Vector3::new(dir.cos(), dir.sin(), 0.0) * mag)
+}
+
+/// Apply an impulse `j` (inertial frame, N·s) at the CoM. With `j_L = R_Lᵀ j`, the
+/// impulse changes the momenta conjugate to `ρ̇` and `Ω_L` only:
+/// `m Δρ̇ = e3ᵀ j_L`, `J_L(ρ) ΔΩ_L = ρ e3 × j_L` (the moment about the ankle), and the
+/// PMA's inertial rate `Ω_P` is unchanged, so `ΔΩ_PL = −R_PLᵀ ΔΩ_L`. The two-DOF ankle
+/// adds the constraint impulse along `n(β)` that keeps `nᵀ Ω_L = 0`.
+pub fn apply_push(params: &Params, model: Model, x: &mut State, impulse: &Vector3<f64>) {
+    let j = x.r_l.tr_mul(impulse);
+    let j_l = params.j_l(x.rho);
+    let moment = Vector3::new(-x.rho * j.y, x.rho * j.x, 0.0); // ρ e3 × j
+    let mut d_omega = solve_spd3(&j_l, &moment);
+    if model == Model::TwoDofAnkle {
+        let beta = crate::model::cardan_beta(&x.r_l);
+        let n = Vector3::new(-beta.sin(), 0.0, beta.cos());
+        let y = solve_spd3(&j_l, &n);
+        d_omega -= y * (n.dot(&d_omega) / n.dot(&y));
+    }
+    x.rho_dot += j.z / params.total_mass();
+    x.omega_l += d_omega;
+    x.omega_pl -= x.r_pl.tr_mul(&d_omega);
+}
