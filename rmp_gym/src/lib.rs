@@ -1,1 +1,39 @@
-pub fn y() {}
+//! Python bindings of `rmp_core` (module `rmp_gym._rmp_gym`): arrays in, arrays out,
+//! errors mapped in one place (`errors`). No physics lives here.
+
+use pyo3::prelude::*;
+
+mod convert;
+mod env;
+mod errors;
+mod physics;
+
+/// The compiled core of `rmp_gym`.
+#[pymodule]
+fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<env::PyBatchEnv>()?;
+    m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
+    m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
+    m.add("STATE_LEN", convert::STATE_LEN)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(physics::defaults_json, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::validate_params, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::validate_gains, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::validate_targets, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::validate_config, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::validate_state, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::observation_bounds, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::paper_initial_state, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::derivative, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::step, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::energy, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::power, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::lyapunov, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::lyapunov_rate, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::theorem1, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::tilt_deg, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::expert_actions, m)?)?;
+    Ok(())
+}

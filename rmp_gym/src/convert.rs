@@ -1,0 +1,96 @@
+//! Conversions between core types and flat arrays / JSON strings.
+//!
+//! A state crosses as 32 float64 values: `ρ, ρ̇, R_L (9, row-major), Ω_L (3),
+//! R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`. Parameters, gains, targets and
+//! configurations cross as JSON (serde), so that the Rust structs stay the one source
+//! of truth and unknown keys are rejected by name.
+
+use crate::errors::invalid;
+use nalgebra::{Matrix3, Vector3};
+use pyo3::PyResult;
+use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
+use serde::de::DeserializeOwned;
+
+/// Length of the flat state vector.
+pub const STATE_LEN: usize = 32;
+
+/// Flatten a state.
+pub fn state_to_vec(x: &State) -> [f64; STATE_LEN] {
+    let mut v = [0.0; STATE_LEN];
+    v[0] = x.rho;
+    v[1] = x.rho_dot;
+    for i in 0..3 {
+        for j in 0..3 {
+            v[2 + 3 * i + j] = x.r_l[(i, j)];
+            v[14 + 3 * i + j] = x.r_pl[(i, j)];
+        }
+        v[11 + i] = x.omega_l[i];
+        v[23 + i] = x.omega_pl[i];
+        v[26 + i] = x.s[i];
+        v[29 + i] = x.s_dot[i];
+    }
+    v
+}
+
+/// Unflatten a state (not validated).
+pub fn vec_to_state(v: &[f64]) -> PyResult<State> {
+    if v.len() != STATE_LEN {
+        return Err(invalid("state", format!("expected {STATE_LEN} values, got {}", v.len())));
+    }
+    let v3 = |i: usize| Vector3::new(v[i], v[i + 1], v[i + 2]);
+    Ok(State {
+        rho: v[0],
+        rho_dot: v[1],
+        r_l: Matrix3::from_fn(|i, j| v[2 + 3 * i + j]),
+        omega_l: v3(11),
+        r_pl: Matrix3::from_fn(|i, j| v[14 + 3 * i + j]),
+        omega_pl: v3(23),
+        s: v3(26),
+        s_dot: v3(29),
+    })
+}
+
+fn parse<T: DeserializeOwned>(field: &str, json: &str) -> Result<T, RmpError> {
+    serde_json::from_str(json).map_err(|e| RmpError::Invalid { field: field.into(), why: e.to_string() })
+}
+
+/// Parse and validate parameters (`None`: the paper's).
+pub fn params(json: Option<&str>) -> Result<Params, RmpError> {
+    let p: Params = json.map(|j| parse("params", j)).transpose()?.unwrap_or_default();
+    p.validate()?;
+    Ok(p)
+}
+
+/// Parse and validate gains (`None`: the paper's).
+pub fn gains(json: Option<&str>) -> Result<Gains, RmpError> {
+    let g: Gains = json.map(|j| parse("gains", j)).transpose()?.unwrap_or_default();
+    g.validate()?;
+    Ok(g)
+}
+
+/// Parse and validate targets against `p` (`None`: the paper's).
+pub fn targets(json: Option<&str>, p: &Params) -> Result<Targets, RmpError> {
+    let t: Targets = json.map(|j| parse("targets", j)).transpose()?.unwrap_or_default();
+    t.validate(p)?;
+    Ok(t)
+}
+
+/// Parse and validate an env configuration (`None`: the default task).
+pub fn config(json: Option<&str>) -> Result<EnvConfig, RmpError> {
+    json.map(EnvConfig::from_json).transpose().map(Option::unwrap_or_default)
+}
+
+/// Parse a model name.
+pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
+    name.map(|n| parse("model", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
+}
+
+/// Parse an integrator name.
+pub fn integrator(name: Option<&str>) -> Result<Integrator, RmpError> {
+    name.map(|n| parse("integrator", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
+}
+
+/// Serialise any core struct as JSON.
+pub fn to_json<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_string(v).expect("core structs serialise")
+}

@@ -1,0 +1,211 @@
+//! `BatchEnv`: the core's batched environment, arrays in and fresh arrays out.
+
+use crate::convert;
+use crate::errors::{guard, invalid};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, EnvOutput, OBS_DIM, StepInfo, Termination};
+
+fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
+    match mode {
+        "next_step" => Ok(AutoresetMode::NextStep),
+        "same_step" => Ok(AutoresetMode::SameStep),
+        "disabled" => Ok(AutoresetMode::Disabled),
+        other => Err(invalid("autoreset_mode", format!("unknown mode {other:?}"))),
+    }
+}
+
+/// `N` RMPs reset and stepped together (see `rmp_core::env::BatchEnv`).
+#[pyclass(name = "BatchEnv", module = "rmp_gym._rmp_gym")]
+pub struct PyBatchEnv {
+    inner: BatchEnv,
+}
+
+fn obs_array<'py>(
+    py: Python<'py>,
+    outs: &[EnvOutput],
+    pick: impl Fn(&EnvOutput) -> &[f32; OBS_DIM],
+) -> Bound<'py, PyArray2<f32>> {
+    let mut v = Vec::with_capacity(outs.len() * OBS_DIM);
+    for o in outs {
+        v.extend_from_slice(pick(o));
+    }
+    Array2::from_shape_vec((outs.len(), OBS_DIM), v).expect("shape matches").into_pyarray(py)
+}
+
+fn column<'py, T: numpy::Element>(
+    py: Python<'py>,
+    outs: &[EnvOutput],
+    f: impl Fn(&EnvOutput) -> T,
+) -> Bound<'py, PyArray1<T>> {
+    PyArray1::from_vec(py, outs.iter().map(f).collect())
+}
+
+fn info_dict<'py>(
+    py: Python<'py>,
+    outs: &[EnvOutput],
+    pick: impl Fn(&EnvOutput) -> &StepInfo,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("tilt_deg", column(py, outs, |o| pick(o).tilt_deg))?;
+    d.set_item("lyapunov", column(py, outs, |o| pick(o).lyapunov))?;
+    d.set_item("energy", column(py, outs, |o| pick(o).energy))?;
+    d.set_item("is_success", column(py, outs, |o| pick(o).is_success))?;
+    d.set_item("reason", column(py, outs, |o| pick(o).reason as u8))?;
+    Ok(d)
+}
+
+type StepResult<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyDict>,
+);
+
+#[pymethods]
+impl PyBatchEnv {
+    /// Create `num_envs` envs from a JSON configuration (`None`: the default task);
+    /// env `i` is seeded with `seed + i` and reset.
+    #[new]
+    #[pyo3(signature = (config_json=None, num_envs=1, seed=0, autoreset_mode="next_step", threads=1))]
+    fn new(
+        config_json: Option<&str>,
+        num_envs: usize,
+        seed: u64,
+        autoreset_mode: &str,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let mode = parse_mode(autoreset_mode)?;
+        let config = guard(|| convert::config(config_json))?;
+        let inner = guard(|| BatchEnv::new(config, num_envs, seed, mode, threads))?;
+        Ok(Self { inner })
+    }
+
+    /// Number of envs.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.num_envs()
+    }
+
+    /// The validated configuration, as JSON.
+    #[getter]
+    fn config_json(&self) -> String {
+        self.inner.config().to_json()
+    }
+
+    /// Worker threads a step may use.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
+
+    #[setter]
+    fn set_threads(&mut self, threads: usize) {
+        self.inner.set_threads(threads);
+    }
+
+    /// Reset the envs selected by `mask` (all when `None`), reseeding env `i` with
+    /// `seeds[i]` where given. Returns `(obs, info)` for all envs.
+    #[pyo3(signature = (seeds=None, mask=None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seeds: Option<Vec<Option<u64>>>,
+        mask: Option<PyReadonlyArray1<'py, bool>>,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
+        let mask_vec: Option<Vec<bool>> = mask.map(|m| m.as_array().to_vec());
+        guard(|| self.inner.reset(seeds.as_deref(), mask_vec.as_deref()))?;
+        let outs = self.inner.outputs();
+        Ok((obs_array(py, outs, |o| &o.obs), info_dict(py, outs, |o| &o.info)?))
+    }
+
+    /// Start env `index` from the flat 32-value state (validated).
+    fn reset_to_state<'py>(
+        &mut self,
+        py: Python<'py>,
+        index: usize,
+        state: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
+        let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
+        guard(|| self.inner.reset_to_state(index, &x))?;
+        let outs = self.inner.outputs();
+        Ok((obs_array(py, outs, |o| &o.obs), info_dict(py, outs, |o| &o.info)?))
+    }
+
+    /// Step every env with its row of `actions` (`N × 7` float32). Returns
+    /// `(obs, reward, terminated, truncated, info)`; in same-step mode `info` also
+    /// holds `has_final`, `final_obs` and `final_info` (a dict of the same arrays).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<StepResult<'py>> {
+        let shape = actions.shape();
+        if shape != [self.inner.num_envs(), ACT_DIM] {
+            return Err(invalid(
+                "actions",
+                format!("expected shape ({}, {ACT_DIM}), got {shape:?}", self.inner.num_envs()),
+            ));
+        }
+        let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
+        let inner = &mut self.inner;
+        py.detach(|| guard(|| inner.step(a)))?;
+        let outs = self.inner.outputs();
+        let info = info_dict(py, outs, |o| &o.info)?;
+        if self.inner.autoreset() == AutoresetMode::SameStep {
+            info.set_item("has_final", column(py, outs, |o| o.has_final))?;
+            info.set_item("final_obs", obs_array(py, outs, |o| &o.final_obs))?;
+            info.set_item("final_info", info_dict(py, outs, |o| &o.final_info)?)?;
+        }
+        Ok((
+            obs_array(py, outs, |o| &o.obs),
+            column(py, outs, |o| o.reward),
+            column(py, outs, |o| o.terminated),
+            column(py, outs, |o| o.truncated),
+            info,
+        ))
+    }
+
+    /// The current states, `N × 32` float64 (see `physics` for the layout).
+    fn states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.inner.num_envs();
+        let mut v = Vec::with_capacity(n * convert::STATE_LEN);
+        for i in 0..n {
+            v.extend_from_slice(&convert::state_to_vec(self.inner.state(i)));
+        }
+        Array2::from_shape_vec((n, convert::STATE_LEN), v).expect("shape matches").into_pyarray(py)
+    }
+
+    /// Control steps taken in each env's current episode.
+    fn episode_steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_vec(py, (0..self.inner.num_envs()).map(|i| self.inner.episode_steps(i)).collect())
+    }
+
+    /// The physical parameters of env `index`'s current episode, as JSON.
+    fn episode_params_json(&self, index: usize) -> PyResult<String> {
+        if index >= self.inner.num_envs() {
+            return Err(invalid("index", format!("{index} out of range")));
+        }
+        Ok(convert::to_json(&self.inner.episode_params(index)))
+    }
+
+    /// The whole batch (configuration, states, generators, counters) as JSON.
+    fn snapshot(&self) -> String {
+        self.inner.snapshot()
+    }
+
+    /// Rebuild a batch from `snapshot()`.
+    #[staticmethod]
+    fn from_snapshot(json: &str) -> PyResult<Self> {
+        Ok(Self { inner: guard(|| BatchEnv::from_snapshot(json))? })
+    }
+
+    /// Names of the termination reasons, indexed by the codes in `info["reason"]`.
+    #[staticmethod]
+    fn reason_names() -> Vec<&'static str> {
+        Termination::NAMES.to_vec()
+    }
+}

@@ -1,0 +1,336 @@
+//! The single-state model for control research: one-line wrappers of `rmp_core`
+//! functions on flat arrays (state: 32 × f64, input: `[f_L, τ_L1..3, u_s1..3]`).
+
+use crate::convert::{self, STATE_LEN, state_to_vec, vec_to_state};
+use crate::errors::{guard, invalid};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rmp_core::env::{ACT_DIM, OBS_DIM, expert_actions as core_expert, observation_bounds as core_bounds};
+use rmp_core::scenario::{ScenarioConfig, run_closed_loop};
+use rmp_core::{Input, State, analysis, derivative as core_derivative};
+
+fn state_arg(state: &PyReadonlyArray1<'_, f64>) -> PyResult<State> {
+    vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)
+}
+
+fn checked_state(state: &PyReadonlyArray1<'_, f64>, params: &rmp_core::Params) -> PyResult<State> {
+    let x = state_arg(state)?;
+    guard(|| x.validate(params))?;
+    Ok(x)
+}
+
+fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
+    let u = input.as_slice().map_err(|e| invalid("input", e))?;
+    let a: [f64; 7] =
+        u.try_into().map_err(|_| invalid("input", format!("expected 7 values, got {}", u.len())))?;
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(invalid("input", "contains a non-finite value"));
+    }
+    Ok(Input::from_array(&a))
+}
+
+fn arr<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+/// The paper's parameters, gains, targets and the default task, as JSON.
+#[pyfunction]
+pub fn defaults_json() -> (String, String, String, String) {
+    (
+        convert::to_json(&rmp_core::Params::default()),
+        convert::to_json(&rmp_core::Gains::default()),
+        convert::to_json(&rmp_core::Targets::default()),
+        rmp_core::env::EnvConfig::default().to_json(),
+    )
+}
+
+/// Validate parameters given as JSON (missing keys take the paper's values); return
+/// the complete, validated set as JSON.
+#[pyfunction]
+#[pyo3(signature = (params_json=None))]
+pub fn validate_params(params_json: Option<&str>) -> PyResult<String> {
+    Ok(convert::to_json(&guard(|| convert::params(params_json))?))
+}
+
+/// Validate gains given as JSON; return the complete set as JSON.
+#[pyfunction]
+#[pyo3(signature = (gains_json=None))]
+pub fn validate_gains(gains_json: Option<&str>) -> PyResult<String> {
+    Ok(convert::to_json(&guard(|| convert::gains(gains_json))?))
+}
+
+/// Validate targets given as JSON (against `params_json`); return them as JSON.
+#[pyfunction]
+#[pyo3(signature = (targets_json=None, params_json=None))]
+pub fn validate_targets(targets_json: Option<&str>, params_json: Option<&str>) -> PyResult<String> {
+    let p = guard(|| convert::params(params_json))?;
+    Ok(convert::to_json(&guard(|| convert::targets(targets_json, &p))?))
+}
+
+/// Validate an env configuration given as JSON; return the complete one as JSON.
+#[pyfunction]
+#[pyo3(signature = (config_json=None))]
+pub fn validate_config(config_json: Option<&str>) -> PyResult<String> {
+    Ok(guard(|| convert::config(config_json))?.to_json())
+}
+
+/// Validate a state against the limits of `params_json`.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None))]
+pub fn validate_state(state: PyReadonlyArray1<'_, f64>, params_json: Option<&str>) -> PyResult<()> {
+    let p = guard(|| convert::params(params_json))?;
+    checked_state(&state, &p).map(|_| ())
+}
+
+/// Lower and upper bounds of the observation box of a configuration.
+#[pyfunction]
+#[pyo3(signature = (config_json=None))]
+pub fn observation_bounds<'py>(
+    py: Python<'py>,
+    config_json: Option<&str>,
+) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    let c = guard(|| convert::config(config_json))?;
+    let (lo, hi) = core_bounds(&c);
+    Ok((PyArray1::from_slice(py, &lo), PyArray1::from_slice(py, &hi)))
+}
+
+/// The paper's initial state (Section 5), flat.
+#[pyfunction]
+pub fn paper_initial_state<'py>(py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+    arr(py, &state_to_vec(&rmp_core::scenario::paper_initial_state()))
+}
+
+/// The state derivative (eqs. 1–12): returns `(ẋ, constraint_torque)` with `ẋ` in the
+/// flat layout (`Ṙ = R Ω^×` for the rotations).
+#[pyfunction]
+#[pyo3(signature = (state, input, params_json=None, model=None))]
+pub fn derivative<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    input: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+    model: Option<&str>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let p = guard(|| convert::params(params_json))?;
+    let m = guard(|| convert::model(model))?;
+    let (x, u) = (checked_state(&state, &p)?, input_arg(&input)?);
+    let d = guard(|| Ok(core_derivative(&p, m, &x, &u)))?;
+    let dot = State {
+        rho: d.rho_dot,
+        rho_dot: d.rho_ddot,
+        r_l: x.r_l * rmp_core::math::hat(&d.omega_l),
+        omega_l: d.omega_l_dot,
+        r_pl: x.r_pl * rmp_core::math::hat(&d.omega_pl),
+        omega_pl: d.omega_pl_dot,
+        s: d.s_dot,
+        s_dot: d.s_ddot,
+    };
+    Ok((arr(py, &state_to_vec(&dot)), arr(py, d.constraint_torque.as_slice())))
+}
+
+/// Advance `state` by `substeps` integrator steps of `dt / substeps` under the held `input`.
+#[pyfunction]
+#[pyo3(signature = (state, input, dt, params_json=None, model=None, integrator=None, substeps=1))]
+#[allow(clippy::too_many_arguments)]
+pub fn step<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    input: PyReadonlyArray1<'py, f64>,
+    dt: f64,
+    params_json: Option<&str>,
+    model: Option<&str>,
+    integrator: Option<&str>,
+    substeps: u32,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    if !(dt.is_finite() && dt > 0.0) {
+        return Err(invalid("dt", format!("must be positive and finite, got {dt}")));
+    }
+    if substeps == 0 {
+        return Err(invalid("substeps", "must be at least 1"));
+    }
+    let p = guard(|| convert::params(params_json))?;
+    let m = guard(|| convert::model(model))?;
+    let integ = guard(|| convert::integrator(integrator))?;
+    let (mut x, u) = (checked_state(&state, &p)?, input_arg(&input)?);
+    let h = dt / substeps as f64;
+    guard(|| {
+        for k in 0..substeps {
+            x = integ.step(&p, m, &x, k as f64 * h, h, &mut |_, _| u);
+        }
+        Ok(())
+    })?;
+    Ok(arr(py, &state_to_vec(&x)))
+}
+
+/// Total energy `E = T + V_grav`.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None))]
+pub fn energy(state: PyReadonlyArray1<'_, f64>, params_json: Option<&str>) -> PyResult<f64> {
+    let p = guard(|| convert::params(params_json))?;
+    Ok(rmp_core::energy(&p, &checked_state(&state, &p)?))
+}
+
+/// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`.
+#[pyfunction]
+#[pyo3(signature = (state, input, params_json=None, model=None))]
+pub fn power(
+    state: PyReadonlyArray1<'_, f64>,
+    input: PyReadonlyArray1<'_, f64>,
+    params_json: Option<&str>,
+    model: Option<&str>,
+) -> PyResult<f64> {
+    let p = guard(|| convert::params(params_json))?;
+    let m = guard(|| convert::model(model))?;
+    Ok(rmp_core::power(&p, m, &checked_state(&state, &p)?, &input_arg(&input)?))
+}
+
+/// Theorem 1's `V = V_L + V_P` (eqs. 32, 34).
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None, gains_json=None, targets_json=None))]
+pub fn lyapunov(
+    state: PyReadonlyArray1<'_, f64>,
+    params_json: Option<&str>,
+    gains_json: Option<&str>,
+    targets_json: Option<&str>,
+) -> PyResult<f64> {
+    let p = guard(|| convert::params(params_json))?;
+    let g = guard(|| convert::gains(gains_json))?;
+    let t = guard(|| convert::targets(targets_json, &p))?;
+    Ok(rmp_core::lyapunov(&p, &g, &t, &checked_state(&state, &p)?))
+}
+
+/// Eq. (39): the closed-loop rate of `V`.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None, gains_json=None))]
+pub fn lyapunov_rate(
+    state: PyReadonlyArray1<'_, f64>,
+    params_json: Option<&str>,
+    gains_json: Option<&str>,
+) -> PyResult<f64> {
+    let p = guard(|| convert::params(params_json))?;
+    let g = guard(|| convert::gains(gains_json))?;
+    Ok(rmp_core::lyapunov_rate(&p, &g, &checked_state(&state, &p)?))
+}
+
+/// Theorem 1's law (eqs. 28–30): `(f_L, τ_L, u_s)`.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None, gains_json=None, targets_json=None))]
+pub fn theorem1<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+    gains_json: Option<&str>,
+    targets_json: Option<&str>,
+) -> PyResult<(f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    let p = guard(|| convert::params(params_json))?;
+    let g = guard(|| convert::gains(gains_json))?;
+    let t = guard(|| convert::targets(targets_json, &p))?;
+    let u = rmp_core::theorem1(&p, &g, &t, &checked_state(&state, &p)?);
+    Ok((u.f_l, arr(py, u.tau_l.as_slice()), arr(py, u.u_s.as_slice())))
+}
+
+/// Tilt from upright (degrees).
+#[pyfunction]
+pub fn tilt_deg(state: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
+    Ok(state_arg(&state)?.tilt().to_degrees())
+}
+
+/// The linearisation `(A, B)` at `(state, input)` in local coordinates (20 × 20, 20 × 7).
+#[pyfunction]
+#[pyo3(signature = (state, input, params_json=None, model=None))]
+pub fn jacobian<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    input: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+    model: Option<&str>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    let p = guard(|| convert::params(params_json))?;
+    let m = guard(|| convert::model(model))?;
+    let (a, b) = analysis::jacobian(&p, m, &checked_state(&state, &p)?, &input_arg(&input)?);
+    let to2 = |mat: &nalgebra::DMatrix<f64>| {
+        Array2::from_shape_fn((mat.nrows(), mat.ncols()), |(i, j)| mat[(i, j)])
+    };
+    Ok((to2(&a).into_pyarray(py), to2(&b).into_pyarray(py)))
+}
+
+/// Theorem 1's closed loop from `state` (default: the paper's), recorded every
+/// `record_every` seconds: a dict of `t`, `states` (T × 32), `inputs` (T × 7),
+/// `lyapunov`, `energy`.
+#[pyfunction]
+#[pyo3(signature = (state=None, params_json=None, gains_json=None, targets_json=None, duration=120.0, h=1e-3, record_every=0.01, model=None, integrator=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn closed_loop<'py>(
+    py: Python<'py>,
+    state: Option<PyReadonlyArray1<'py, f64>>,
+    params_json: Option<&str>,
+    gains_json: Option<&str>,
+    targets_json: Option<&str>,
+    duration: f64,
+    h: f64,
+    record_every: f64,
+    model: Option<&str>,
+    integrator: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    for (f, v) in [("duration", duration), ("h", h), ("record_every", record_every)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(invalid(f, format!("must be positive and finite, got {v}")));
+        }
+    }
+    if record_every < h {
+        return Err(invalid("record_every", "must be at least h"));
+    }
+    let p = guard(|| convert::params(params_json))?;
+    let g = guard(|| convert::gains(gains_json))?;
+    let t = guard(|| convert::targets(targets_json, &p))?;
+    let x0 = match state {
+        Some(s) => checked_state(&s, &p)?,
+        None => rmp_core::scenario::paper_initial_state(),
+    };
+    let cfg = ScenarioConfig {
+        duration,
+        h,
+        record_every,
+        model: guard(|| convert::model(model))?,
+        integrator: guard(|| convert::integrator(integrator))?,
+    };
+    let tr = py.detach(|| guard(|| Ok(run_closed_loop(&p, &g, &t, &x0, &cfg))))?;
+    let n = tr.len();
+    let d = PyDict::new(py);
+    d.set_item("t", PyArray1::from_vec(py, tr.iter().map(|r| r.t).collect()))?;
+    let states: Vec<f64> = tr.iter().flat_map(|r| state_to_vec(&r.state)).collect();
+    d.set_item("states", Array2::from_shape_vec((n, STATE_LEN), states).expect("shape").into_pyarray(py))?;
+    let inputs: Vec<f64> = tr.iter().flat_map(|r| r.input.to_array()).collect();
+    d.set_item("inputs", Array2::from_shape_vec((n, 7), inputs).expect("shape").into_pyarray(py))?;
+    d.set_item("lyapunov", PyArray1::from_vec(py, tr.iter().map(|r| r.lyapunov).collect()))?;
+    d.set_item("energy", PyArray1::from_vec(py, tr.iter().map(|r| r.energy).collect()))?;
+    Ok(d)
+}
+
+/// Theorem 1 on a batch of observations (`N × 32` float32) with the nominal parameters
+/// of the configuration, mapped into the action box: `N × 7` float32.
+#[pyfunction]
+#[pyo3(signature = (obs, config_json=None, gains_json=None))]
+pub fn expert_actions<'py>(
+    py: Python<'py>,
+    obs: PyReadonlyArray2<'py, f32>,
+    config_json: Option<&str>,
+    gains_json: Option<&str>,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let c = guard(|| convert::config(config_json))?;
+    let g = match gains_json {
+        Some(_) => guard(|| convert::gains(gains_json))?,
+        None => c.gains,
+    };
+    let shape = obs.shape();
+    if shape.len() != 2 || shape[1] != OBS_DIM {
+        return Err(invalid("obs", format!("expected shape (N, {OBS_DIM}), got {shape:?}")));
+    }
+    let o = obs.as_slice().map_err(|e| invalid("obs", e))?;
+    let n = shape[0];
+    let mut out = vec![0f32; n * ACT_DIM];
+    py.detach(|| guard(|| Ok(core_expert(&c, &g, o, &mut out))))?;
+    Ok(Array2::from_shape_vec((n, ACT_DIM), out).expect("shape").into_pyarray(py))
+}
