@@ -105,6 +105,23 @@ from rmp_gym.physics import as_state_array
 REASONS = _rmp_gym.BatchEnv.reason_names()
 INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
 _NO_LIMIT = 2**32 - 1
+# Gymnasium's AutoresetMode values are "NextStep", ...; the core's names are snake_case.
+_CORE_MODES = {
+    AutoresetMode.NEXT_STEP: "next_step",
+    AutoresetMode.SAME_STEP: "same_step",
+    AutoresetMode.DISABLED: "disabled",
+}
+
+
+def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
+    """An ``AutoresetMode`` from the enum, its value (``"NextStep"``) or the core's name
+    (``"next_step"``); ``ValueError`` naming ``autoreset_mode`` otherwise."""
+    if isinstance(mode, AutoresetMode):
+        return mode
+    for m, core in _CORE_MODES.items():
+        if mode in (m.value, core):
+            return m
+    raise ValueError(f"autoreset_mode: {mode!r} is not one of {[m.value for m in AutoresetMode]}")
 
 
 def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
@@ -255,7 +272,7 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
         threads: int = 1,
         **config: Any,
     ) -> None:
-        mode = AutoresetMode(autoreset_mode)
+        mode = autoreset_mode_of(autoreset_mode)
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.num_envs = int(num_envs)
@@ -267,7 +284,7 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._core = _rmp_gym.BatchEnv(
-            dumps(self.config), self.num_envs, random_seed(), mode.value, threads
+            dumps(self.config), self.num_envs, random_seed(), _CORE_MODES[mode], threads
         )
         self._renderer = None
 
