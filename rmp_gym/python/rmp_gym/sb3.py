@@ -59,7 +59,10 @@ class RMPVecEnv(VecEnv):
         self._actions: NDArray[np.float32] | None = None
         self._renderer = None
         super().__init__(num_envs, obs_space, act_space)
-        self._obs = self._core.reset(None, None)[0]
+        # The first reset() starts env i's episode of seed `base + i`, as a single env's
+        # reset(seed=base + i) and SB3's `venv.seed(base)` do.
+        self._seeds = [base + i for i in range(num_envs)]
+        self._obs: NDArray[np.float32] | None = None
 
     # -- the VecEnv protocol ----------------------------------------------------------
 
