@@ -1,0 +1,373 @@
+"""Learned vs Lyapunov: evaluate policies on the same seeded episodes under conditions.
+
+    python -m training.benchmark                       # shipped PPO vs Theorem 1, all conditions
+    python -m training.benchmark --episodes 20 --out results/quick
+    python -m training.benchmark --model my_ppo.zip --vecnormalize my_vecnorm.pkl
+
+Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
+condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
+``benchmark.csv`` (summary), ``episodes.csv`` (per episode), ``time_plots.png`` (the
+paper's quantities for both controllers from the paper's start) and ``envelope.png``
+(success rate against push magnitude).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from tqdm import tqdm
+
+from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, make_config, physics
+from training.common import ROOT, SHIPPED_MODEL, SHIPPED_VECNORM, LearnedPolicy
+from training.conditions import CONDITIONS, push_envelope_condition
+
+TUNED_GAINS = ROOT / "configs" / "theorem1_tuned.yml"
+SETTLE_DEG = 5.0  # settled: tilt below this and staying there to the end
+
+
+class ZeroPolicy:
+    """The zero action: f_L at the middle of its range (≈ m g), no torques or forces."""
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation)
+        return np.zeros((*obs.shape[:-1], 7), dtype=np.float32), state
+
+
+def tuned_gains() -> dict[str, Any] | None:
+    if not TUNED_GAINS.exists():
+        return None
+    return yaml.safe_load(TUNED_GAINS.read_text())["gains"]
+
+
+def make_policies(args: argparse.Namespace) -> dict[str, Any]:
+    policies: dict[str, Any] = {}
+    model = Path(args.model) if args.model else SHIPPED_MODEL
+    if model.exists():
+        vn = args.vecnormalize if args.model else SHIPPED_VECNORM
+        policies["ppo"] = LearnedPolicy(model, vn)
+    else:
+        print(f"note: no PPO model at {model}; benchmarking the controllers only")
+    policies["theorem1_paper"] = Theorem1Policy  # built per condition, see resolve()
+    tuned = tuned_gains()
+    if tuned is not None:
+        policies["theorem1_tuned"] = lambda env: Theorem1Policy(env, gains=tuned)
+    policies["zero"] = ZeroPolicy()
+    return policies
+
+
+def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
+    """A policy, or a factory ``env -> policy``: experts are built per condition so that
+    they map into that condition's action box."""
+    return policy if hasattr(policy, "predict") else policy(env)
+
+
+def physical_inputs(config: dict[str, Any], actions: np.ndarray) -> np.ndarray:
+    """The inputs ``(f_L, τ_L, u_s)`` that clipped actions command (rmp_core::env::action)."""
+    a = np.clip(actions.astype(np.float64), -1.0, 1.0)
+    f0, f1 = config["action"]["f_l"]
+    u = np.empty_like(a)
+    u[:, 0] = f0 + 0.5 * (a[:, 0] + 1.0) * (f1 - f0)
+    u[:, 1:4] = a[:, 1:4] * np.asarray(config["action"]["tau_l"])
+    u[:, 4:7] = a[:, 4:7] * np.asarray(config["action"]["u_s"])
+    return u
+
+
+@dataclass
+class Episodes:
+    """Per-episode results of one policy under one condition."""
+
+    success: np.ndarray
+    fell: np.ndarray
+    settle_s: np.ndarray
+    ret: np.ndarray
+    effort: np.ndarray
+    peak_tau: np.ndarray
+    reason: np.ndarray
+
+
+def run_episodes(
+    policy: Any,
+    overrides: dict[str, Any],
+    n: int,
+    seed: int,
+    paper_start: bool,
+    threads: int = 2,
+    bar: tqdm | None = None,
+    record: bool = False,
+) -> tuple[Episodes, dict[str, np.ndarray] | None]:
+    """Run ``n`` episodes (batched) of ``policy`` under ``overrides`` from seeds
+    ``seed + i``; stop each at its first termination or truncation."""
+    env = RMPBalanceVectorEnv(num_envs=n, autoreset_mode="disabled", threads=threads, **overrides)
+    cfg = env.config
+    pol = resolve(policy, env)
+    obs, _ = env.reset(seed=seed)
+    if paper_start:
+        x0 = physics.paper_initial_state().to_array()
+        for i in range(n):
+            obs[i] = env._core.reset_to_state(i, x0)[0][i]
+    m_g = sum(6 * [cfg["params"]["m_p"]]) + cfg["params"]["m_l"]
+    m_g *= cfg["params"]["g"]
+    dt, steps = cfg["dt"], cfg["max_episode_steps"]
+    alive = np.ones(n, dtype=bool)
+    ret, effort, peak = np.zeros(n), np.zeros(n), np.zeros(n)
+    success, fell = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    last_unsettled = np.zeros(n)
+    reason = np.full(n, "", dtype=object)
+    trace: dict[str, list] = {"states": [], "inputs": []} if record else {}
+    for k in range(steps):
+        actions, _ = pol.predict(obs, deterministic=True)
+        actions = np.asarray(actions, dtype=np.float32).reshape(n, 7)
+        u = physical_inputs(cfg, actions)
+        if record:
+            trace["states"].append(env.states().copy())
+            trace["inputs"].append(u.copy())
+        obs, r, term, trunc, info = env.step(actions)
+        ret[alive] += r[alive]
+        du = u.copy()
+        du[:, 0] -= m_g
+        effort[alive] += (du[alive] ** 2).sum(axis=1) * dt
+        peak[alive] = np.maximum(peak[alive], np.linalg.norm(u[alive, 1:4], axis=1))
+        t = (k + 1) * dt
+        unsettled = info["tilt_deg"] >= SETTLE_DEG
+        last_unsettled[alive & unsettled] = t
+        ended = alive & (term | trunc)
+        success[ended] = info["is_success"][ended]
+        fell[ended & term] = True
+        reason[ended & term] = info["reason"][ended & term]
+        alive &= ~ended
+        if bar is not None and ended.any():
+            bar.update(int(ended.sum()))
+        if not alive.any():
+            break
+    settle = np.where(~fell & (last_unsettled < steps * dt), last_unsettled, np.nan)
+    rec = None
+    if record:
+        rec = {key: np.stack(v) for key, v in trace.items()}
+        rec["t"] = np.arange(len(rec["states"])) * dt
+    return Episodes(success, fell, settle, ret, effort, peak, reason), rec
+
+
+def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score 95 % interval of a binomial proportion."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
+    n = len(ep.success)
+    k = int(ep.success.sum())
+    lo, hi = wilson(k, n)
+    settle = ep.settle_s[~np.isnan(ep.settle_s)]
+    return {
+        "policy": name,
+        "condition": cond,
+        "episodes": n,
+        "success": k / n,
+        "success_lo": lo,
+        "success_hi": hi,
+        "fall_rate": float(ep.fell.mean()),
+        "median_settle_s": float(np.median(settle)) if len(settle) else math.nan,
+        "mean_return": float(ep.ret.mean()),
+        "effort": float(ep.effort.mean()),
+        "peak_tau": float(ep.peak_tau.max()),
+    }
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    head = (
+        "| condition | policy | success (95 % CI) | falls | median settle (s) | mean return "
+        "| effort ∫‖Δu‖²dt | peak ‖τ_L‖ (N·m) |\n|---|---|---|---|---|---|---|---|\n"
+    )
+    lines = []
+    for r in rows:
+        settle = "—" if math.isnan(r["median_settle_s"]) else f"{r['median_settle_s']:.2f}"
+        lines.append(
+            f"| {r['condition']} | {r['policy']} | {100 * r['success']:.1f} % "
+            f"[{100 * r['success_lo']:.1f}, {100 * r['success_hi']:.1f}] | "
+            f"{100 * r['fall_rate']:.1f} % | {settle} | {r['mean_return']:.1f} | "
+            f"{r['effort']:.1f} | {r['peak_tau']:.2f} |"
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rho_e, s_e = cfg["targets"]["rho_e"], np.asarray(cfg["targets"]["s_e"])
+    fig, axes = plt.subplots(4, 2, figsize=(12, 12), sharex=True)
+    panels = [
+        ("ρ − ρ_e (m)  [Fig. 5]", lambda x, u: x[:, 0] - rho_e),
+        ("tilt Φ (deg)  [Fig. 6]", None),
+        ("ρ̇ (m/s)  [Fig. 7]", lambda x, u: x[:, 1]),
+        ("Ω_L (rad/s)  [Fig. 8]", lambda x, u: x[:, 11:14]),
+        ("Ω_P (rad/s)  [Fig. 9]", None),
+        ("s − s_e (m)  [Fig. 10]", lambda x, u: x[:, 26:29] - s_e),
+        ("τ_L (N·m)  [Fig. 11]", lambda x, u: u[:, 1:4]),
+        ("f_L (N)", lambda x, u: u[:, 0]),
+    ]
+    styles = {"theorem1_paper": "-", "ppo": "--", "theorem1_tuned": ":"}
+    for ax, (title, f) in zip(axes.flat, panels, strict=True):
+        for name, rec in records.items():
+            x, u, t = rec["states"][:, 0, :], rec["inputs"][:, 0, :], rec["t"]
+            if title.startswith("tilt"):
+                y = np.degrees(np.arctan2(np.hypot(x[:, 8], x[:, 9]), -x[:, 10]))
+            elif title.startswith("Ω_P"):
+                r_pl = x[:, 14:23].reshape(-1, 3, 3)
+                y = x[:, 23:26] + np.einsum("nji,nj->ni", r_pl, x[:, 11:14])
+            else:
+                y = f(x, u)
+            y = np.atleast_2d(y.T).T if y.ndim == 1 else y
+            for j in range(y.shape[1]):
+                ax.plot(
+                    t,
+                    y[:, j],
+                    styles.get(name, "-"),
+                    color=f"C{j}",
+                    lw=1.2,
+                    label=f"{name}" if j == 0 else None,
+                )
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    fig.suptitle("From the paper's start: Theorem 1 (solid) vs PPO (dashed); colours = components")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def envelope_plot(env_rows: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for name in dict.fromkeys(r["policy"] for r in env_rows):
+        rows = [r for r in env_rows if r["policy"] == name]
+        m = [r["magnitude"] for r in rows]
+        s = np.array([r["success"] for r in rows])
+        lo = np.array([r["success_lo"] for r in rows])
+        hi = np.array([r["success_hi"] for r in rows])
+        ax.plot(m, 100 * s, "o-", label=name)
+        ax.fill_between(m, 100 * lo, 100 * hi, alpha=0.15)
+    ax.set_xlabel("push impulse (N·s), 0.5 % chance per step")
+    ax.set_ylabel("success rate (%)")
+    ax.set_title("Balance envelope")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--episodes", type=int, default=200, help="episodes per policy and condition")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--conditions", nargs="*", default=list(CONDITIONS))
+    p.add_argument("--model", default=None, help="an SB3 PPO .zip (default: the shipped one)")
+    p.add_argument("--vecnormalize", default=None, help="its VecNormalize .pkl, if any")
+    p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    p.add_argument("--envelope-episodes", type=int, default=None)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--out", default="results")
+    p.add_argument("--no-plots", action="store_true")
+    args = p.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    policies = make_policies(args)
+    env_eps = args.envelope_episodes or max(1, args.episodes // 2)
+    total = sum(1 if CONDITIONS[c][2] else args.episodes for c in args.conditions) * len(
+        policies
+    ) + len(args.envelope) * env_eps * len(policies)
+    rows, ep_rows, env_rows = [], [], []
+    t0 = time.perf_counter()
+    with tqdm(total=total, unit="ep", desc="benchmark") as bar:
+        for cond in args.conditions:
+            _, overrides, paper = CONDITIONS[cond]
+            n = 1 if paper else args.episodes
+            for name, pol in policies.items():
+                ep, _ = run_episodes(pol, overrides, n, args.seed, paper, args.threads, bar)
+                rows.append(summarize(name, cond, ep))
+                for i in range(n):
+                    ep_rows.append(
+                        {
+                            "condition": cond,
+                            "policy": name,
+                            "episode": i,
+                            "seed": args.seed + i,
+                            "success": bool(ep.success[i]),
+                            "fell": bool(ep.fell[i]),
+                            "reason": ep.reason[i],
+                            "settle_s": ep.settle_s[i],
+                            "return": ep.ret[i],
+                            "effort": ep.effort[i],
+                            "peak_tau": ep.peak_tau[i],
+                        }
+                    )
+        for mag in args.envelope:
+            for name, pol in policies.items():
+                ep, _ = run_episodes(
+                    pol,
+                    push_envelope_condition(mag),
+                    env_eps,
+                    args.seed + 50_000,
+                    False,
+                    args.threads,
+                    bar,
+                )
+                r = summarize(name, f"push {mag:g} N·s", ep)
+                r["magnitude"] = mag
+                env_rows.append(r)
+    wall = time.perf_counter() - t0
+    table = markdown(rows)
+    notes = "".join(f"- **{c}**: {CONDITIONS[c][0]}\n" for c in args.conditions)
+    (out / "benchmark.md").write_text(
+        f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
+        f"paper_start is one deterministic episode):\n{notes}\nSuccess: tilt ≤ "
+        f"{make_config()['success']['tilt_deg']}° and at rest at the end of the episode; "
+        f"settle: tilt below {SETTLE_DEG}° for good; effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt.\n"
+        f"\nBalance envelope ({env_eps} episodes per point):\n\n{markdown(env_rows)}"
+    )
+    with open(out / "benchmark.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+        w.writerows({k: r[k] for k in rows[0]} for r in env_rows)
+    with open(out / "episodes.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(ep_rows[0]))
+        w.writeheader()
+        w.writerows(ep_rows)
+    if not args.no_plots:
+        records = {}
+        for name in ("theorem1_paper", "ppo", "theorem1_tuned"):
+            if name in policies:
+                _, rec = run_episodes(policies[name], {}, 1, args.seed, True, 1, record=True)
+                records[name] = rec
+        time_plots(records, make_config(), out / "time_plots.png")
+        envelope_plot(env_rows, out / "envelope.png")
+    print(table)
+    print(f"{len(ep_rows) + len(env_rows) * env_eps} episodes in {wall:.0f} s -> {out}/")
+    return rows
+
+
+if __name__ == "__main__":
+    main()
