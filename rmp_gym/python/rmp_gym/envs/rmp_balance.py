@@ -195,13 +195,18 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], _Renderab
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        super().reset(seed=seed)
         state = (options or {}).get("state")
         if state is not None:
+            x = as_state_array(state)
+            # The core validates before it changes anything, so a rejected state leaves
+            # the env as it was; only then reseed (if asked) and start from it.
+            obs, info = self._core.reset_to_state(0, x)
+            super().reset(seed=seed)
             if seed is not None:
                 self._core.reset([seed], None)
-            obs, info = self._core.reset_to_state(0, as_state_array(state))
+                obs, info = self._core.reset_to_state(0, x)
         else:
+            super().reset(seed=seed)
             obs, info = self._core.reset(None if seed is None else [seed], None)
         return obs[0], self._info(info)
 
@@ -300,7 +305,6 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
-        super().reset(seed=seed if isinstance(seed, int) else None)
         if seed is None:
             seeds = None
         elif isinstance(seed, int | np.integer):
@@ -314,6 +318,7 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
             mask = np.asarray(mask)
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
                 raise ValueError(f"reset_mask: expected a bool array of shape ({self.num_envs},)")
+        super().reset(seed=seed if isinstance(seed, int) else None)
         obs, info = self._core.reset(seeds, mask)
         return obs, vector_infos(info)
 
