@@ -68,6 +68,13 @@ class Theorem1Policy:
         obs = np.asarray(observation)
         if obs.dtype.kind != "f":
             raise ValueError(f"observation: expected a floating-point array, got {obs.dtype}")
+        if obs.ndim not in (1, 2) or obs.shape[-1] != _rmp_gym.OBS_DIM:
+            raise ValueError(
+                f"observation: expected shape ({_rmp_gym.OBS_DIM},) or "
+                f"(N, {_rmp_gym.OBS_DIM}), got {obs.shape}"
+            )
+        if not np.all(np.isfinite(obs)):
+            raise ValueError("observation: contains a non-finite value")
         single = obs.ndim == 1
         batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
         actions = _rmp_gym.expert_actions(batch, self._config_json, self._gains_json)
