@@ -105,6 +105,14 @@ def as_state_array(state: StateLike | dict[str, Any]) -> NDArray[np.float64]:
     if isinstance(state, State):
         return state.to_array()
     if isinstance(state, dict):
+        unknown = set(state) - set(State.__dataclass_fields__)
+        if unknown:
+            raise ValueError(
+                f"state: unknown field(s) {sorted(unknown)}, "
+                f"expected {list(State.__dataclass_fields__)}"
+            )
+        if "rho" not in state:
+            raise ValueError("state: missing field 'rho'")
         return State(**state).to_array()
     a = np.ascontiguousarray(state, dtype=np.float64)
     if a.shape != (32,):
@@ -168,6 +176,8 @@ def step(
 ) -> State:
     """Advance by ``dt`` under the held ``input`` (``(f_l, tau_l, u_s)`` or 7 values), in
     ``substeps`` RKMK4 steps (or ``integrator="rk4"``)."""
+    if int(substeps) < 1:
+        raise ValueError(f"substeps: must be at least 1, got {substeps}")
     x = _rmp_gym.step(
         as_state_array(state), _input(input), dt, _p(params), model, integrator, substeps
     )
