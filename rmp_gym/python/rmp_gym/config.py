@@ -40,6 +40,19 @@ def _merge(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def _check_finite(value: Any, field: str) -> None:
+    """JSON has no NaN or infinity (the core's parser would reject the whole document
+    without naming the field): raise ``ValueError`` naming the first such entry."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_finite(v, f"{field}.{k}" if field else str(k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_finite(v, f"{field}[{i}]")
+    elif isinstance(value, float) and not np.isfinite(value):
+        raise ValueError(f"{field} must be finite, got {value}")
+
+
 def default_config() -> dict[str, Any]:
     """The default task's configuration (a fresh copy)."""
     return copy.deepcopy(_CONFIG)
@@ -49,18 +62,21 @@ def make_config(config: dict[str, Any] | None = None, **overrides: Any) -> dict[
     """The complete, validated configuration: defaults, then ``config``, then keyword
     overrides, merged key by key (nested dicts too)."""
     merged = _merge(_merge(_CONFIG, config or {}), overrides)
+    _check_finite(merged, "")
     return json.loads(_rmp_gym.validate_config(json.dumps(merged)))
 
 
 def make_params(params: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """Complete, validated physical parameters (defaults: the paper's Section 5)."""
     merged = _merge(_merge(_PARAMS, params or {}), overrides)
+    _check_finite(merged, "params")
     return json.loads(_rmp_gym.validate_params(json.dumps(merged)))
 
 
 def make_gains(gains: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """Complete, validated Theorem 1 gains (defaults: the paper's Section 5)."""
     merged = _merge(_merge(_GAINS, gains or {}), overrides)
+    _check_finite(merged, "gains")
     return json.loads(_rmp_gym.validate_gains(json.dumps(merged)))
 
 
@@ -69,6 +85,7 @@ def make_targets(
 ) -> dict[str, Any]:
     """Complete, validated targets ``rho_e``, ``s_e``, ``e2`` (checked against ``params``)."""
     merged = _merge(_merge(_TARGETS, targets or {}), overrides)
+    _check_finite(merged, "targets")
     return json.loads(_rmp_gym.validate_targets(json.dumps(merged), dumps(make_params(params))))
 
 
