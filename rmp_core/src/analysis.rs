@@ -103,6 +103,14 @@ pub fn jacobian(params: &Params, model: Model, state: &State, input: &Input) -> 
 /// leg length `rho_e`: `λ² = ∓ m g ρ_e / J_L,ii(ρ_e)` for i = 1, 2 (eqs. 22, 23):
 /// a real pair `±√(m g ρ_e / J_L,ii)` at the inverted one, imaginary at the hanging one.
 /// Returns `m g ρ_e / J_L,ii` for i = 1, 2 (the leg inertia must be diagonal).
+///
+/// # Example
+/// ```
+/// let p = rmp_core::Params::default();
+/// let [r1, r2] = rmp_core::analysis::proposition2_rates(&p, 0.35);
+/// // The inverted RMP diverges at √r ≈ 3.4 s⁻¹ about e1, 3.47 s⁻¹ about e2.
+/// assert!((r1.sqrt() - 3.3979).abs() < 1e-4 && (r2.sqrt() - 3.4716).abs() < 1e-4);
+/// ```
 pub fn proposition2_rates(params: &Params, rho_e: f64) -> [f64; 2] {
     let j = params.j_l(rho_e);
     let mgr = params.total_mass() * params.g * rho_e;

@@ -75,6 +75,18 @@ pub(crate) fn retract(y: &State, t: &Tangent) -> State {
 }
 
 /// One RKMK4 step of size `h` from time `t`; `input(t, x)` is evaluated at every stage.
+///
+/// # Example
+/// ```
+/// use rmp_core::integrator::rkmk4_step;
+/// use rmp_core::{Input, Model, Params, State, Targets};
+/// let (p, t) = (Params::default(), Targets::default());
+/// // The upright equilibrium held by f_L = m g stays put.
+/// let x = State::at_rest(t.rho_e, t.e2, nalgebra::Matrix3::identity(), t.s_e);
+/// let hold = Input { f_l: p.total_mass() * p.g, ..Input::ZERO };
+/// let y = rkmk4_step(&p, Model::Full, &x, 0.0, 1e-3, &mut |_, _| hold);
+/// assert!((y.rho - x.rho).abs() < 1e-15 && (y.r_l - x.r_l).norm() < 1e-15);
+/// ```
 #[inline]
 pub fn rkmk4_step<F>(params: &Params, model: Model, y: &State, t: f64, h: f64, input: &mut F) -> State
 where
@@ -137,6 +149,20 @@ fn flat_rate(x: &State, d: &Derivative) -> Flat {
 }
 
 /// One classical RK4 step on the flattened state (the non-geometric comparison).
+///
+/// # Example
+/// ```
+/// use rmp_core::integrator::{rk4_step, rkmk4_step};
+/// use rmp_core::{Input, Model, Params, math::orthogonality_error};
+/// let p = Params::default();
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// x.omega_pl = nalgebra::Vector3::new(3.0, -2.0, 1.0);
+/// let mut zero = |_: f64, _: &rmp_core::State| Input::ZERO;
+/// let a = rk4_step(&p, Model::Full, &x, 0.0, 0.1, &mut zero);
+/// let b = rkmk4_step(&p, Model::Full, &x, 0.0, 0.1, &mut zero);
+/// // Both are fourth order, but only RKMK4 stays on SO(3).
+/// assert!(orthogonality_error(&a.r_pl) > 1e-6 && orthogonality_error(&b.r_pl) < 1e-14);
+/// ```
 pub fn rk4_step<F>(params: &Params, model: Model, y: &State, t: f64, h: f64, input: &mut F) -> State
 where
     F: FnMut(f64, &State) -> Input,
@@ -179,6 +205,21 @@ impl Integrator {
     }
 
     /// Integrate `n` steps of size `h` from `(t0, y)`, calling `observe(t, x)` after each.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::{theorem1, Gains, Integrator, Model, Params, Targets};
+    /// let (p, g, t) = (Params::default(), Gains::default(), Targets::default());
+    /// let x0 = rmp_core::scenario::paper_initial_state();
+    /// let mut tilts = vec![];
+    /// let mut law = |_: f64, x: &rmp_core::State| theorem1(&p, &g, &t, x);
+    /// let observe = |_: f64, x: &rmp_core::State| tilts.push(x.tilt());
+    /// let x = Integrator::Rkmk4.integrate(&p, Model::Full, &x0, 0.0, 1e-2, 500, &mut law, observe);
+    /// assert_eq!(tilts.len(), 500);
+    /// assert!(x.tilt() < 0.1 * x0.tilt()); // 5 s of Theorem 1 bring the leg up
+    /// ```
+    // The arguments are those of any ODE solver call: model, initial value, time grid, input, observer.
+    #[allow(clippy::too_many_arguments)]
     pub fn integrate<F, O>(
         self,
         params: &Params,

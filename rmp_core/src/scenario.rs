@@ -14,6 +14,15 @@ pub const R_L0_PRINTED: [[f64; 3]; 3] =
 /// The initial state of Section 5: `ρ(0) = 0.41`, `R_L(0)` projected onto SO(3)
 /// (NOTES.md, erratum 4), `R_PL(0)` the rotation of π/8 about `(1, −1, 1)/√3`,
 /// `s(0) = 1.47 (0.035, 0.025, 0.028)`, all velocities zero (erratum 5).
+///
+/// # Example
+/// ```
+/// use rmp_core::math::orthogonality_error;
+/// let x = rmp_core::scenario::paper_initial_state();
+/// assert!(orthogonality_error(&x.r_l) < 1e-14); // projected onto SO(3)
+/// assert!((x.tilt().to_degrees() - 48.6).abs() < 0.05);
+/// assert!(x.validate(&rmp_core::Params::default()).is_ok());
+/// ```
 pub fn paper_initial_state() -> State {
     let r_l = project_to_so3(&Matrix3::from_fn(|i, j| R_L0_PRINTED[i][j]));
     let r_pl = axis_angle(&Vector3::new(1.0, -1.0, 1.0), std::f64::consts::FRAC_PI_8);
@@ -106,6 +115,14 @@ pub fn run_closed_loop(
 
 /// The paper's Section 5 run: default parameters, gains and targets, from
 /// [`paper_initial_state`], for 120 s at `h = 1 ms`, recorded at 100 Hz.
+///
+/// # Example
+/// ```no_run
+/// // 120 000 steps: about 0.1 s in a release build.
+/// let run = rmp_core::scenario::paper_scenario();
+/// assert_eq!(run.len(), 12_001);
+/// assert!(run[12_000].state.tilt().to_degrees() < 1e-6); // on S_L
+/// ```
 pub fn paper_scenario() -> Vec<Sample> {
     run_closed_loop(
         &Params::default(),

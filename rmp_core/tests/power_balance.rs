@@ -53,7 +53,7 @@ fn params() -> Params {
 /// The test input: sines in all seven channels, plus springs that hold the leg near
 /// `ρ₀` against gravity (bias `−m g`: the leg hangs) and the proof masses near `s₀`.
 fn input(p: &Params, t: f64, x: &State) -> Input {
-    add(&sines(t), &springs(x, -p.total_mass() * p.g))
+    add(&sines(t), &Springs::hanging(p).input(x))
 }
 
 /// What one run of the check measured.
@@ -80,25 +80,28 @@ impl Balance {
     }
 }
 
-/// Integrate from `x0` under `input + unmodelled` and compare `dE/dt` with `predicted`.
+/// Integrate `steps` steps of `h` from `x0` under `input + unmodelled` and compare
+/// `dE/dt` with `predicted`.
 fn balance(
     model: Model,
     x0: &State,
+    h: f64,
+    steps: usize,
     unmodelled: Input,
     predicted: &dyn Fn(&Params, &State, &Input) -> f64,
 ) -> Balance {
     let p = params();
     let mut u = |t: f64, x: &State| add(&input(&p, t, x), &unmodelled);
     let mut xs = vec![*x0];
-    Integrator::Rkmk4.integrate(&p, model, x0, 0.0, H, STEPS, &mut u, |_, x| xs.push(*x));
+    Integrator::Rkmk4.integrate(&p, model, x0, 0.0, h, steps, &mut u, |_, x| xs.push(*x));
     let e: Vec<f64> = xs.iter().map(|x| energy(&p, x)).collect();
     let e_abs = xs.iter().map(|x| kinetic_energy(&p, x) + potential_energy(&p, x).abs()).fold(0.0, f64::max);
-    let floor = (CENTRAL6_GAIN + 32.0 / 15.0) * 16.0 * EPS * e_abs / H;
+    let floor = (CENTRAL6_GAIN + 32.0 / 15.0) * 16.0 * EPS * e_abs / h;
     let mut b = Balance { residual: 0.0, unexplained: 0.0, local: 0.0, floor, dissipation: 0.0 };
-    for (k, x) in xs.iter().enumerate().take(STEPS - 3).skip(3) {
-        let t = k as f64 * H;
-        let eps_k = local_rate_error(Integrator::Rkmk4, &p, model, x, t, H, &mut u, |y| energy(&p, y));
-        let r = d1_central6(&e, k, H) - predicted(&p, x, &input(&p, t, x));
+    for (k, x) in xs.iter().enumerate().take(steps - 3).skip(3) {
+        let t = k as f64 * h;
+        let eps_k = local_rate_error(Integrator::Rkmk4, &p, model, x, t, h, &mut u, |y| energy(&p, y));
+        let r = d1_central6(&e, k, h) - predicted(&p, x, &input(&p, t, x));
         b.residual = b.residual.max(r.abs());
         b.unexplained = b.unexplained.max((r - eps_k).abs());
         b.local = b.local.max(eps_k.abs());
@@ -126,7 +129,7 @@ fn two_dof_state() -> State {
 
 fn check(model: Model, x0: &State) {
     let p = |p: &Params, x: &State, u: &Input| power(p, model, x, u);
-    let b = balance(model, x0, Input::ZERO, &p);
+    let b = balance(model, x0, H, STEPS, Input::ZERO, &p);
     println!("{model:?}: {b:?}, tolerance {:.3e}", b.tolerance());
     assert!(b.holds(), "{model:?}: dE/dt − P − ε = {:.3e} > {:.3e}", b.unexplained, b.tolerance());
     // The check is not vacuous: the smallest term of P is far above the tolerance.
@@ -148,35 +151,14 @@ fn power_balance_two_dof_ankle() {
     check(Model::TwoDofAnkle, &two_dof_state());
 }
 
-/// The local-error estimate explains the residual because the residual is of order 4
-/// in `h`: it falls by ~16 per halving (checked on the full model).
+/// The residual is the integrator's: it is of order 4 in `h`, falling by ~16 per
+/// halving of the step (a model error would not shrink). Checked on the full model.
 #[test]
-fn residual_is_the_integrators() {
-    // Rebuild the residual at 2h with half as many steps.
-    let p = params();
-    let mut u = |t: f64, x: &State| input(&p, t, x);
-    let res = |h: f64, n: usize, u: &mut dyn FnMut(f64, &State) -> Input| {
-        let mut xs = vec![full_state()];
-        Integrator::Rkmk4.integrate(
-            &p,
-            Model::Full,
-            &full_state(),
-            0.0,
-            h,
-            n,
-            &mut |t, x| u(t, x),
-            |_, x| xs.push(*x),
-        );
-        let e: Vec<f64> = xs.iter().map(|x| energy(&p, x)).collect();
-        (3..n - 3)
-            .map(|k| {
-                let t = k as f64 * h;
-                (d1_central6(&e, k, h) - power(&p, Model::Full, &xs[k], &u(t, &xs[k]))).abs()
-            })
-            .fold(0.0, f64::max)
-    };
-    let (coarse, fine) = (res(2.0 * H, STEPS / 2, &mut u), res(H, STEPS, &mut u));
-    println!("max |D6 E - P|: {coarse:.3e} at h = {:.0e}, {fine:.3e} at h = {H:.0e}", 2.0 * H);
+fn residual_is_fourth_order() {
+    let pw = |p: &Params, x: &State, u: &Input| power(p, Model::Full, x, u);
+    let coarse = balance(Model::Full, &full_state(), 2.0 * H, STEPS / 2, Input::ZERO, &pw).residual;
+    let fine = balance(Model::Full, &full_state(), H, STEPS, Input::ZERO, &pw).residual;
+    println!("max |D₆E − P| = {coarse:.3e} W at h = {:.0e} s, {fine:.3e} W at h = {H:.0e} s", 2.0 * H);
     let ratio = coarse / fine;
     assert!((10.0..25.0).contains(&ratio), "residual ratio {ratio:.2} per halving, expected ~16");
 }
@@ -194,12 +176,12 @@ fn negative_controls_fail() {
         ("−Ω_PLᵀ D Ω_PL", |p, x, u| power(p, Model::Full, x, u) + x.omega_pl.dot(&(p.d * x.omega_pl))),
     ];
     for (name, pw) in drops {
-        let b = balance(Model::Full, &x0, Input::ZERO, &pw);
+        let b = balance(Model::Full, &x0, H, STEPS, Input::ZERO, &pw);
         println!("without {name}: unexplained {:.3e} vs tolerance {:.3e}", b.unexplained, b.tolerance());
         assert!(!b.holds(), "dropping {name} went unnoticed");
     }
     let torque = Input { tau_l: Vector3::new(1e-6, 0.0, 0.0), ..Input::ZERO };
-    let b = balance(Model::Full, &x0, torque, &all);
+    let b = balance(Model::Full, &x0, H, STEPS, torque, &all);
     println!("unmodelled 1e-6 N·m: unexplained {:.3e} vs tolerance {:.3e}", b.unexplained, b.tolerance());
     assert!(!b.holds(), "an unmodelled torque of 1e-6 N·m went unnoticed");
 }

@@ -22,6 +22,14 @@ pub enum Phi {
 
 impl Phi {
     /// `Φ(x)`.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::Phi;
+    /// assert_eq!(Phi::Linear.value(0.5), 0.5);
+    /// assert_eq!(Phi::Quadratic.value(0.5), 0.125);
+    /// assert_eq!(Phi::Quadratic.value(0.0), 0.0); // Φ(0) = 0 for both
+    /// ```
     #[inline]
     pub fn value(self, x: f64) -> f64 {
         match self {
@@ -31,6 +39,13 @@ impl Phi {
     }
 
     /// `Φ′(x)`.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::Phi;
+    /// assert_eq!(Phi::Linear.derivative(0.0), 1.0); // Φ′ > 0 at the target
+    /// assert_eq!(Phi::Quadratic.derivative(0.0), 0.0); // but not for x²/2 (erratum 13)
+    /// ```
     #[inline]
     pub fn derivative(self, x: f64) -> f64 {
         match self {
@@ -132,6 +147,14 @@ impl Default for Targets {
 
 impl Targets {
     /// Check the targets against the limits of `params`; `E2` must be an upright rotation.
+    ///
+    /// # Example
+    /// ```
+    /// let (p, mut t) = (rmp_core::Params::default(), rmp_core::Targets::default());
+    /// assert!(t.validate(&p).is_ok());
+    /// t.e2 = nalgebra::Matrix3::identity(); // hanging, not upright
+    /// assert!(t.validate(&p).unwrap_err().to_string().contains("targets.e2"));
+    /// ```
     pub fn validate(&self, params: &crate::Params) -> Result<()> {
         error::in_range("targets.rho_e", self.rho_e, params.rho_min, params.rho_max)?;
         for i in 0..3 {

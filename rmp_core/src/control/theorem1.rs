@@ -52,6 +52,15 @@ pub fn theorem1(params: &Params, gains: &Gains, targets: &Targets, state: &State
 }
 
 /// The leg part `V_L = ½ m ρ̇² + ½ Ω_Lᵀ J_L(ρ) Ω_L + ½ k (ρ − ρ_e)² + Φ(trace(A − A Q_L))` (eq. 32).
+///
+/// # Example
+/// ```
+/// use rmp_core::{control::lyapunov_leg, Gains, Params, State, Targets};
+/// let (p, g, t) = (Params::default(), Gains::default(), Targets::default());
+/// // Upright but 0.1 m too long: only the leg-length spring term, ½ k (ρ − ρ_e)².
+/// let x = State::at_rest(t.rho_e + 0.1, t.e2, nalgebra::Matrix3::identity(), t.s_e);
+/// assert!((lyapunov_leg(&p, &g, &t, &x) - 0.5 * g.k * 0.01).abs() < 1e-15);
+/// ```
 pub fn lyapunov_leg(params: &Params, gains: &Gains, targets: &Targets, state: &State) -> f64 {
     let (x, _) = attitude_error(gains, targets, state);
     let dr = state.rho - targets.rho_e;
@@ -62,6 +71,15 @@ pub fn lyapunov_leg(params: &Params, gains: &Gains, targets: &Targets, state: &S
 }
 
 /// The PMA part `V_P = ½ Ω_Pᵀ J_P(s) Ω_P + m_p ṡᵀ ṡ + ½ zᵀ P z`, `z = s − s_e` (eq. 34).
+///
+/// # Example
+/// ```
+/// use rmp_core::{control::lyapunov_pma, Gains, Params, State, Targets};
+/// let (p, g, t) = (Params::default(), Gains::default(), Targets::default());
+/// let mut x = State::at_rest(t.rho_e, t.e2, nalgebra::Matrix3::identity(), t.s_e);
+/// x.s_dot.x = 1.0; // m_p ṡᵀṡ
+/// assert!((lyapunov_pma(&p, &g, &t, &x) - p.m_p).abs() < 1e-15);
+/// ```
 pub fn lyapunov_pma(params: &Params, gains: &Gains, targets: &Targets, state: &State) -> f64 {
     let omega_p = state.omega_p();
     let z = state.s - targets.s_e;
@@ -86,6 +104,16 @@ pub fn lyapunov(params: &Params, gains: &Gains, targets: &Targets, state: &State
 
 /// The rate of `V` along the closed loop that eq. (39) predicts:
 /// `V̇ = −(γ ρ̇² + Ω_Lᵀ L_Ω Ω_L + Ω_PLᵀ D Ω_PL + ṡᵀ G ṡ) ≤ 0`.
+///
+/// # Example
+/// ```
+/// use rmp_core::{lyapunov_rate, Gains, Params};
+/// let (p, g) = (Params::default(), Gains::default());
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// assert_eq!(lyapunov_rate(&p, &g, &x), 0.0); // at rest
+/// x.rho_dot = 1.0;
+/// assert_eq!(lyapunov_rate(&p, &g, &x), -g.gamma);
+/// ```
 pub fn lyapunov_rate(params: &Params, gains: &Gains, state: &State) -> f64 {
     -(gains.gamma * state.rho_dot * state.rho_dot
         + state.omega_l.dot(&(gains.l_omega * state.omega_l))

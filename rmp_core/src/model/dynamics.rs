@@ -72,17 +72,44 @@ pub(crate) fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
 
 /// The Cardan angle `β` of a leg attitude `R_L = exp(α e1^×) exp(β e2^×)`:
 /// the first row of such an `R_L` is `(cos β, 0, sin β)`.
+///
+/// # Example
+/// ```
+/// use rmp_core::model::{cardan_attitude, cardan_beta};
+/// assert!((cardan_beta(&cardan_attitude(0.5, -0.4)) + 0.4).abs() < 1e-15);
+/// assert_eq!(cardan_beta(&nalgebra::Matrix3::identity()), 0.0); // hanging
+/// ```
 #[inline]
 pub fn cardan_beta(r_l: &Matrix3<f64>) -> f64 {
     r_l[(0, 2)].atan2(r_l[(0, 0)])
 }
 
-/// The Cardan angles `(α, β)` of a leg attitude in the two-DOF ankle's family.
+/// The Cardan angles `(α, β)` of a leg attitude in the two-DOF ankle's family,
+/// in `(−π, π]`; the inverse of [`cardan_attitude`] for `|β| < π/2`.
+///
+/// # Example
+/// ```
+/// use rmp_core::model::{cardan_angles, cardan_attitude};
+/// let (alpha, beta) = cardan_angles(&cardan_attitude(2.4, 0.3));
+/// assert!((alpha - 2.4).abs() < 1e-14 && (beta - 0.3).abs() < 1e-14);
+/// ```
 pub fn cardan_angles(r_l: &Matrix3<f64>) -> (f64, f64) {
     (r_l[(2, 1)].atan2(r_l[(1, 1)]), cardan_beta(r_l))
 }
 
-/// The leg attitude `exp(α e1^×) exp(β e2^×)` of the two-DOF ankle.
+/// The leg attitude `exp(α e1^×) exp(β e2^×)` of the two-DOF ankle. Its members
+/// are exactly the rotations with `(R_L)₁₂ = 0`.
+///
+/// # Example
+/// ```
+/// use rmp_core::model::cardan_attitude;
+/// use rmp_core::math::{orthogonality_error, ROTATION_TOL, is_rotation};
+/// let r = cardan_attitude(0.5, -0.4);
+/// assert!(is_rotation(&r, ROTATION_TOL) && r[(0, 1)] == 0.0);
+/// // α = π tilts the hanging leg (Γ_L = e3) to upright (Γ_L = −e3).
+/// let up = cardan_attitude(std::f64::consts::PI, 0.0);
+/// assert!((up[(2, 2)] + 1.0).abs() < 1e-15);
+/// ```
 pub fn cardan_attitude(alpha: f64, beta: f64) -> Matrix3<f64> {
     crate::math::axis_angle(&Vector3::x(), alpha) * crate::math::axis_angle(&Vector3::y(), beta)
 }

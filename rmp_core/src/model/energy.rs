@@ -6,6 +6,16 @@ use crate::model::{Input, Model, Params, State};
 
 /// Kinetic energy `T` of the Lagrangian (8):
 /// `½ m ρ̇² + ½ Ω_Lᵀ J_L(ρ) Ω_L + ½ Ω_Pᵀ J_P(s) Ω_P + m_p ṡᵀ ṡ`.
+///
+/// # Example
+/// ```
+/// use rmp_core::{model::kinetic_energy, Params};
+/// let p = Params::default();
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// assert_eq!(kinetic_energy(&p, &x), 0.0); // at rest
+/// x.rho_dot = 2.0; // ½ m ρ̇²
+/// assert!((kinetic_energy(&p, &x) - 2.0 * p.total_mass()).abs() < 1e-12);
+/// ```
 pub fn kinetic_energy(params: &Params, state: &State) -> f64 {
     let omega_p = state.omega_p();
     0.5 * params.total_mass() * state.rho_dot * state.rho_dot
@@ -15,6 +25,16 @@ pub fn kinetic_energy(params: &Params, state: &State) -> f64 {
 }
 
 /// Gravitational potential energy `V = −m g ρ e3ᵀ Γ_L` (eq. 7), zero at the ankle height.
+///
+/// # Example
+/// ```
+/// use nalgebra::{Matrix3, Vector3};
+/// use rmp_core::{model::potential_energy, Params, State};
+/// let p = Params::default();
+/// let hanging = State::at_rest(0.35, Matrix3::identity(), Matrix3::identity(), Vector3::zeros());
+/// // The hanging leg's mass is 0.35 m below the ankle.
+/// assert!((potential_energy(&p, &hanging) + p.total_mass() * p.g * 0.35).abs() < 1e-12);
+/// ```
 pub fn potential_energy(params: &Params, state: &State) -> f64 {
     -params.total_mass() * params.g * state.rho * state.gamma_l().z
 }
@@ -37,6 +57,19 @@ pub fn energy(params: &Params, state: &State) -> f64 {
 /// dissipation, `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`. For the fixed masses
 /// `ṡ = 0`; for the two-DOF ankle the constraint torque does no work, and only the
 /// commanded part of `τ_L` counts (its `n` component meets `nᵀ Ω_L = 0`).
+///
+/// # Example
+/// ```
+/// use nalgebra::Vector3;
+/// use rmp_core::{power, Input, Model, Params};
+/// let p = Params::default();
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// x.rho_dot = 0.1;
+/// x.omega_pl = Vector3::new(1.0, 0.0, 0.0);
+/// let u = Input { f_l: 10.0, ..Input::ZERO };
+/// // f_L ρ̇ = 1 W in, Ω_PLᵀ D Ω_PL = 0.03 W dissipated in the hip.
+/// assert!((power(&p, Model::Full, &x, &u) - 0.97).abs() < 1e-12);
+/// ```
 pub fn power(params: &Params, model: Model, state: &State, input: &Input) -> f64 {
     let s_power = match model {
         Model::FixedMasses => 0.0,

@@ -33,6 +33,13 @@ pub struct State {
 
 impl State {
     /// A state at rest with the given configuration.
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// let x = rmp_core::State::at_rest(0.35, Matrix3::identity(), Matrix3::identity(), Vector3::zeros());
+    /// assert!(x.rho_dot == 0.0 && x.omega_l == Vector3::zeros() && x.s_dot == Vector3::zeros());
+    /// ```
     pub fn at_rest(rho: f64, r_l: Matrix3<f64>, r_pl: Matrix3<f64>, s: Vector3<f64>) -> Self {
         Self {
             rho,
@@ -48,6 +55,14 @@ impl State {
 
     /// Reduced attitude `Γ_L = R_Lᵀ e3`: gravity seen in {L} (Section 3.2.2).
     /// Upright is `Γ_L = −e3`, hanging `Γ_L = +e3`.
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// let upright = Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0));
+    /// let x = rmp_core::State::at_rest(0.35, upright, Matrix3::identity(), Vector3::zeros());
+    /// assert_eq!(x.gamma_l(), -Vector3::z());
+    /// ```
     #[inline]
     pub fn gamma_l(&self) -> Vector3<f64> {
         // third row of R_L
@@ -55,6 +70,15 @@ impl State {
     }
 
     /// PMA inertial angular velocity `Ω_P = Ω_PL + R_PLᵀ Ω_L`, in {P} (eq. 4).
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::Vector3;
+    /// let mut x = rmp_core::scenario::paper_initial_state();
+    /// x.omega_l = Vector3::new(0.3, -0.2, 0.1);
+    /// x.omega_pl = -x.r_pl.transpose() * x.omega_l; // the PMA held still in {I}
+    /// assert!(x.omega_p().norm() < 1e-16);
+    /// ```
     #[inline]
     pub fn omega_p(&self) -> Vector3<f64> {
         self.omega_pl + self.r_pl.tr_mul(&self.omega_l)
@@ -75,6 +99,14 @@ impl State {
     }
 
     /// Whether every component is finite.
+    ///
+    /// # Example
+    /// ```
+    /// let mut x = rmp_core::scenario::paper_initial_state();
+    /// assert!(x.is_finite());
+    /// x.s_dot.y = f64::NAN;
+    /// assert!(!x.is_finite());
+    /// ```
     pub fn is_finite(&self) -> bool {
         self.rho.is_finite()
             && self.rho_dot.is_finite()
@@ -113,6 +145,14 @@ impl State {
 
     /// The state seen from an inertial frame rotated by `q` about `e3` (heading
     /// change): only `R_L` changes, to `q R_L`.
+    ///
+    /// # Example
+    /// ```
+    /// let x = rmp_core::scenario::paper_initial_state();
+    /// let y = x.rotated_about_gravity(1.0);
+    /// assert_eq!(y.gamma_l(), x.gamma_l()); // gravity seen from the leg is unchanged
+    /// assert!((y.tilt() - x.tilt()).abs() < 1e-15 && y.r_l != x.r_l);
+    /// ```
     pub fn rotated_about_gravity(&self, angle: f64) -> Self {
         let q = math::axis_angle(&Vector3::z(), angle);
         Self { r_l: q * self.r_l, ..*self }
@@ -136,6 +176,15 @@ impl Input {
         Self { f_l: 0.0, tau_l: Vector3::new(0.0, 0.0, 0.0), u_s: Vector3::new(0.0, 0.0, 0.0) };
 
     /// The seven inputs as `[f_L, τ_L1..3, u_s1..3]`.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::Input;
+    /// let a = [27.5, 0.1, -0.2, 0.3, 0.01, 0.02, 0.03];
+    /// let u = Input::from_array(&a);
+    /// assert_eq!(u.tau_l.y, -0.2);
+    /// assert_eq!(u.to_array(), a);
+    /// ```
     pub fn to_array(&self) -> [f64; 7] {
         [self.f_l, self.tau_l.x, self.tau_l.y, self.tau_l.z, self.u_s.x, self.u_s.y, self.u_s.z]
     }

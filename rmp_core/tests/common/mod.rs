@@ -21,21 +21,41 @@ pub fn sines(t: f64) -> Input {
 pub const RHO_0: f64 = 0.41;
 /// Proof-mass positions about which the test springs act (m): the paper's `s(0)`.
 pub const S_0: Vector3<f64> = Vector3::new(0.05145, 0.03675, 0.04116);
-/// Stiffness of the test spring on `ρ` (N/m): `√(k/m) ≈ 8.5 rad/s`.
-pub const K_RHO: f64 = 200.0;
-/// Stiffness of the test springs on `s` (N/m): `√(k/2m_p) ≈ 5.6 rad/s`.
-pub const K_S: f64 = 20.0;
 
-/// Linear springs on the leg length and the proof masses, with the leg force offset
-/// by `f_bias` (N): `f_L = f_bias − K_ρ (ρ − ρ₀)`, `u_s = −K_s (s − s₀)`, `τ_L = 0`.
-/// They keep a swinging leg in the mechanism's range without an attitude controller.
-pub fn springs(x: &State, f_bias: f64) -> Input {
-    Input { f_l: f_bias - K_RHO * (x.rho - RHO_0), tau_l: Vector3::zeros(), u_s: -(x.s - S_0) * K_S }
+/// Conservative inputs: linear springs on the leg length and the proof masses and a
+/// constant leg force, `f_L = f_bias − k_ρ (ρ − ρ₀)`, `u_s = −k_s (s − s₀)`, `τ_L = 0`.
+#[derive(Debug, Clone, Copy)]
+pub struct Springs {
+    /// Leg-length stiffness `k_ρ` (N/m).
+    pub k_rho: f64,
+    /// Proof-mass stiffness `k_s` (N/m).
+    pub k_s: f64,
+    /// Constant leg force `f_bias` (N).
+    pub f_bias: f64,
 }
 
-/// The potential of [`springs`] (without the bias).
-pub fn spring_energy(x: &State) -> f64 {
-    0.5 * K_RHO * (x.rho - RHO_0).powi(2) + 0.5 * K_S * (x.s - S_0).norm_squared()
+impl Springs {
+    /// Springs that hold a leg swinging about the hanging position: `f_bias = −m g`
+    /// carries the weight, `k_ρ = 200 N/m` (`√(k_ρ/m) ≈ 8.5 rad/s`) and `k_s = 20 N/m`
+    /// (`√(k_s/2m_p) ≈ 5.6 rad/s`) the rest.
+    pub fn hanging(p: &Params) -> Self {
+        Self { k_rho: 200.0, k_s: 20.0, f_bias: -p.total_mass() * p.g }
+    }
+
+    /// The inputs at `x`.
+    pub fn input(&self, x: &State) -> Input {
+        Input {
+            f_l: self.f_bias - self.k_rho * (x.rho - RHO_0),
+            tau_l: Vector3::zeros(),
+            u_s: -(x.s - S_0) * self.k_s,
+        }
+    }
+
+    /// Their potential, `½ k_ρ (ρ − ρ₀)² + ½ k_s |s − s₀|² − f_bias ρ`.
+    pub fn energy(&self, x: &State) -> f64 {
+        0.5 * self.k_rho * (x.rho - RHO_0).powi(2) + 0.5 * self.k_s * (x.s - S_0).norm_squared()
+            - self.f_bias * x.rho
+    }
 }
 
 /// The sum of two inputs.
