@@ -11,6 +11,13 @@ use rmp_core::env::{ACT_DIM, OBS_DIM, expert_actions as core_expert, observation
 use rmp_core::scenario::{ScenarioConfig, run_closed_loop};
 use rmp_core::{Input, State, analysis, derivative as core_derivative};
 
+/// Two 1-D arrays.
+type Arrays1<'py, T> = (Bound<'py, PyArray1<T>>, Bound<'py, PyArray1<T>>);
+/// Two 2-D arrays.
+type Arrays2<'py, T> = (Bound<'py, PyArray2<T>>, Bound<'py, PyArray2<T>>);
+/// `(f_L, τ_L, u_s)`.
+type Inputs<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 fn state_arg(state: &PyReadonlyArray1<'_, f64>) -> PyResult<State> {
     vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)
 }
@@ -87,10 +94,7 @@ pub fn validate_state(state: PyReadonlyArray1<'_, f64>, params_json: Option<&str
 /// Lower and upper bounds of the observation box of a configuration.
 #[pyfunction]
 #[pyo3(signature = (config_json=None))]
-pub fn observation_bounds<'py>(
-    py: Python<'py>,
-    config_json: Option<&str>,
-) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+pub fn observation_bounds<'py>(py: Python<'py>, config_json: Option<&str>) -> PyResult<Arrays1<'py, f32>> {
     let c = guard(|| convert::config(config_json))?;
     let (lo, hi) = core_bounds(&c);
     Ok((PyArray1::from_slice(py, &lo), PyArray1::from_slice(py, &hi)))
@@ -112,7 +116,7 @@ pub fn derivative<'py>(
     input: PyReadonlyArray1<'py, f64>,
     params_json: Option<&str>,
     model: Option<&str>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Arrays1<'py, f64>> {
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
     let (x, u) = (checked_state(&state, &p)?, input_arg(&input)?);
@@ -223,7 +227,7 @@ pub fn theorem1<'py>(
     params_json: Option<&str>,
     gains_json: Option<&str>,
     targets_json: Option<&str>,
-) -> PyResult<(f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Inputs<'py>> {
     let p = guard(|| convert::params(params_json))?;
     let g = guard(|| convert::gains(gains_json))?;
     let t = guard(|| convert::targets(targets_json, &p))?;
@@ -246,7 +250,7 @@ pub fn jacobian<'py>(
     input: PyReadonlyArray1<'py, f64>,
     params_json: Option<&str>,
     model: Option<&str>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Arrays2<'py, f64>> {
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
     let (a, b) = analysis::jacobian(&p, m, &checked_state(&state, &p)?, &input_arg(&input)?);
@@ -331,6 +335,11 @@ pub fn expert_actions<'py>(
     let o = obs.as_slice().map_err(|e| invalid("obs", e))?;
     let n = shape[0];
     let mut out = vec![0f32; n * ACT_DIM];
-    py.detach(|| guard(|| Ok(core_expert(&c, &g, o, &mut out))))?;
+    py.detach(|| {
+        guard(|| {
+            core_expert(&c, &g, o, &mut out);
+            Ok(())
+        })
+    })?;
     Ok(Array2::from_shape_vec((n, ACT_DIM), out).expect("shape").into_pyarray(py))
 }
