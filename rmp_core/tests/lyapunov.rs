@@ -14,7 +14,8 @@
 //! order 4). The test requires `|r_k − ε_k| ≤ ¼ max|ε| + floor`, the floor being the
 //! round-off `(110/60 + 32/15) · 16 ε V_abs / h` with `V_abs = V + Σ a_i` (the
 //! attitude term `Σ a_i (1 − Q_ii)` loses its leading digits; ≈1e-10 W here).
-//! Measured, `|r_k − ε_k|` stays below 3e-12 W.
+//! Measured, `|r_k − ε_k|` stays below 2.2e-12 W (5.5e-12 W with `Φ(x) = x²/2`, whose
+//! local error peaks at 4.4e-10 W).
 //!
 //! "V never increases beyond integrator error": over one step,
 //! `V_{k+1} − V_k = ∫ (V̇₃₉ + ε) dt ≤ h max(ε)` because `V̇₃₉ ≤ 0`, so every step
