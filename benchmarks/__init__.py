@@ -1,0 +1,1 @@
+"""Throughput benchmarks and the peers the Rust core is timed against."""
