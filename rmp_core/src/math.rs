@@ -10,6 +10,10 @@ use nalgebra::{Matrix3, Vector3};
 /// `‖RᵀR − I‖_F ≤ ROTATION_TOL` and `|det R − 1| ≤ ROTATION_TOL`.
 pub const ROTATION_TOL: f64 = 1e-6;
 
+/// Below this `|θ|²` the exponential map and `dexp⁻¹` use Taylor series that are exact
+/// to round-off, avoiding trigonometric functions in the integrator's hot path.
+const SERIES_T2: f64 = 1e-2;
+
 /// The hat map `v ↦ v^×`, with `v^× w = v × w`.
 ///
 /// # Example
@@ -55,15 +59,32 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 #[inline]
 pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
     let t2 = theta.norm_squared();
-    let (a, b) = if t2 < 1e-8 {
-        // sin t / t and (1 − cos t)/t², to O(t⁶): error below 1e-25.
-        (1.0 - t2 / 6.0 + t2 * t2 / 120.0, 0.5 - t2 / 24.0 + t2 * t2 / 720.0)
+    let (a, b) = if t2 < SERIES_T2 {
+        // sin t / t and (1 − cos t)/t² by their Taylor series through t⁸: for t² < 0.01 the
+        // first omitted terms, t¹⁰/11! and t¹⁰/12!, are below 3e-18, under round-off.
+        // Every integrator step of the env (|θ| = h |Ω| < 0.1) takes this branch.
+        (
+            1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))),
+            0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0)))),
+        )
     } else {
         let t = t2.sqrt();
         (t.sin() / t, (1.0 - t.cos()) / t2)
     };
-    let k = hat(theta);
-    Matrix3::identity() + k * a + k * k * b
+    // exp(θ^×) = I + a θ^× + b (θ^×)², with (θ^×)² = θθᵀ − |θ|² I.
+    let (x, y, z) = (theta.x, theta.y, theta.z);
+    let d = 1.0 - b * t2;
+    Matrix3::new(
+        d + b * x * x,
+        b * x * y - a * z,
+        b * x * z + a * y,
+        b * x * y + a * z,
+        d + b * y * y,
+        b * y * z - a * x,
+        b * x * z - a * y,
+        b * y * z + a * x,
+        d + b * z * z,
+    )
 }
 
 /// Inverse of the right-trivialised differential of `exp`: if `R(t) = R₀ exp(θ(t)^×)`
@@ -84,8 +105,10 @@ pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
 #[inline]
 pub fn dexp_inv(theta: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
     let t2 = theta.norm_squared();
-    let c = if t2 < 1e-6 {
-        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0
+    let c = if t2 < SERIES_T2 {
+        // Taylor series through t⁶; the first omitted term t⁸/47 900 160 is below 3e-16
+        // relative to 1/12 for t² < 0.01, and c multiplies a term O(t²) smaller than Ω.
+        1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 / 1209600.0))
     } else {
         let t = t2.sqrt();
         1.0 / t2 - (1.0 + t.cos()) / (2.0 * t * t.sin())
