@@ -131,11 +131,6 @@ def test_sb3_vec_env(how: str) -> None:
     np.testing.assert_array_equal(COPIES[how](venv).reset(), venv.reset())
 
 
-@pytest.mark.xfail(
-    reason="rmp_core BatchEnv::from_snapshot recomputes the last observations without "
-    "their noise, and a masked reset (DISABLED) returns those for the envs it leaves",
-    strict=True,
-)
 def test_masked_reset_after_unpickling_with_noise() -> None:
     venv = RMPBalanceVectorEnv(4, autoreset_mode="Disabled", obs_noise_std=0.01)
     venv.reset(seed=0)

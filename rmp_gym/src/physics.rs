@@ -28,6 +28,16 @@ fn checked_state(state: &PyReadonlyArray1<'_, f64>, params: &rmp_core::Params) -
     Ok(x)
 }
 
+fn checked_state_for(
+    state: &PyReadonlyArray1<'_, f64>,
+    params: &rmp_core::Params,
+    model: rmp_core::Model,
+) -> PyResult<State> {
+    let x = state_arg(state)?;
+    guard(|| x.validate_for(model, params))?;
+    Ok(x)
+}
+
 fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
     let u = input.as_slice().map_err(|e| invalid("input", e))?;
     let a: [f64; 7] =
@@ -119,7 +129,7 @@ pub fn derivative<'py>(
 ) -> PyResult<Arrays1<'py, f64>> {
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
-    let (x, u) = (checked_state(&state, &p)?, input_arg(&input)?);
+    let (x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
     let d = guard(|| Ok(core_derivative(&p, m, &x, &u)))?;
     let dot = State {
         rho: d.rho_dot,
@@ -157,7 +167,7 @@ pub fn step<'py>(
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
     let integ = guard(|| convert::integrator(integrator))?;
-    let (mut x, u) = (checked_state(&state, &p)?, input_arg(&input)?);
+    let (mut x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
     let h = dt / substeps as f64;
     guard(|| {
         for k in 0..substeps {
@@ -187,7 +197,7 @@ pub fn power(
 ) -> PyResult<f64> {
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
-    Ok(rmp_core::power(&p, m, &checked_state(&state, &p)?, &input_arg(&input)?))
+    Ok(rmp_core::power(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?))
 }
 
 /// Theorem 1's `V = V_L + V_P` (eqs. 32, 34).
@@ -253,7 +263,7 @@ pub fn jacobian<'py>(
 ) -> PyResult<Arrays2<'py, f64>> {
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
-    let (a, b) = analysis::jacobian(&p, m, &checked_state(&state, &p)?, &input_arg(&input)?);
+    let (a, b) = analysis::jacobian(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?);
     let to2 = |mat: &nalgebra::DMatrix<f64>| {
         Array2::from_shape_fn((mat.nrows(), mat.ncols()), |(i, j)| mat[(i, j)])
     };
@@ -289,15 +299,16 @@ pub fn closed_loop<'py>(
     let p = guard(|| convert::params(params_json))?;
     let g = guard(|| convert::gains(gains_json))?;
     let t = guard(|| convert::targets(targets_json, &p))?;
+    let m = guard(|| convert::model(model))?;
     let x0 = match state {
-        Some(s) => checked_state(&s, &p)?,
+        Some(s) => checked_state_for(&s, &p, m)?,
         None => rmp_core::scenario::paper_initial_state(),
     };
     let cfg = ScenarioConfig {
         duration,
         h,
         record_every,
-        model: guard(|| convert::model(model))?,
+        model: m,
         integrator: guard(|| convert::integrator(integrator))?,
     };
     let tr = py.detach(|| guard(|| Ok(run_closed_loop(&p, &g, &t, &x0, &cfg))))?;

@@ -36,7 +36,7 @@ pub enum AutoresetMode {
 }
 
 /// What `info` reports about one env at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepInfo {
     /// Tilt from upright (degrees).
     pub tilt_deg: f64,
@@ -51,7 +51,7 @@ pub struct StepInfo {
 }
 
 /// The outputs of one env for the last reset or step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct EnvOutput {
     /// Observation (after any same-step reset: the new episode's first).
     pub obs: [f32; OBS_DIM],
@@ -132,6 +132,7 @@ struct Snapshot {
     autoreset: AutoresetMode,
     threads: usize,
     slots: Vec<Slot>,
+    outputs: Vec<EnvOutput>,
 }
 
 fn info_of(config: &EnvConfig, params: &Params, x: &State, reason: Termination) -> StepInfo {
@@ -205,7 +206,8 @@ fn advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], out: &mut EnvOut
     slot.steps += 1;
     out.reward = if reason == Termination::NonFinite { 0.0 } else { reward(config, &x, &a) as f32 };
     out.terminated = reason != Termination::None;
-    out.truncated = !out.terminated && slot.steps >= config.max_episode_steps;
+    // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
+    out.truncated = slot.steps >= config.max_episode_steps;
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
     observe(config, &x, &mut slot.rng, &mut out.obs);
@@ -358,14 +360,7 @@ impl BatchEnv {
                 why: format!("{i} ≥ {}", self.num_envs()),
             });
         }
-        state.validate(&self.config.params)?;
-        if self.config.model == crate::model::Model::FixedMasses && state.s_dot != nalgebra::Vector3::zeros()
-        {
-            return Err(RmpError::Invalid {
-                field: "state.s_dot".into(),
-                why: "must be zero for fixed_masses".into(),
-            });
-        }
+        state.validate_for(self.config.model, &self.config.params)?;
         let slot = &mut self.slots[i];
         slot.state = *state;
         slot.scales = [1.0; 4];
@@ -432,34 +427,27 @@ impl BatchEnv {
             autoreset: self.autoreset,
             threads: self.threads,
             slots: self.slots.clone(),
+            outputs: self.outputs.clone(),
         })
         .expect("snapshot serialises")
     }
 
-    /// Rebuild a batch from [`BatchEnv::snapshot`]; outputs are recomputed from the states
-    /// without drawing from the generators (observation noise is not replayed).
+    /// Rebuild a batch from [`BatchEnv::snapshot`]: states, generators, counters and the
+    /// last outputs, so that the copy continues exactly as the original would.
     pub fn from_snapshot(json: &str) -> Result<Self> {
         let s: Snapshot = serde_json::from_str(json)
             .map_err(|e| RmpError::Invalid { field: "snapshot".into(), why: e.to_string() })?;
         s.config.validate()?;
-        let outputs = s
-            .slots
-            .iter()
-            .map(|slot| {
-                let p = slot.params(&s.config.params);
-                let mut o = EnvOutput::default();
-                encode(&s.config, &slot.state, &mut o.obs);
-                o.info = info_of(&s.config, &p, &slot.state, termination(&p, &slot.state));
-                o
-            })
-            .collect();
+        if s.outputs.len() != s.slots.len() || s.slots.is_empty() {
+            return Err(RmpError::Invalid { field: "snapshot".into(), why: "inconsistent env count".into() });
+        }
         Ok(Self {
             config: s.config,
             autoreset: s.autoreset,
             threads: s.threads,
             pool: OnceLock::new(),
             slots: s.slots,
-            outputs,
+            outputs: s.outputs,
         })
     }
 }

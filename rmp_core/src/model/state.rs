@@ -143,6 +143,51 @@ impl State {
         Ok(())
     }
 
+    /// [`State::validate`], plus what the model's joints impose: `ṡ = 0` for the fixed
+    /// proof masses; for the two-DOF ankle, `R_L` in the Cardan family
+    /// `exp(α e1^×) exp(β e2^×)` (its (0, 1) entry is zero) and `Ω_L` among the allowed
+    /// rates (`nᵀ Ω_L = 0`, `n = (−sin β, 0, cos β)`), each to [`ROTATION_TOL`].
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::{Model, Params, model::cardan_attitude};
+    /// let p = Params::default();
+    /// let mut x = rmp_core::scenario::paper_initial_state();
+    /// assert!(x.validate_for(Model::TwoDofAnkle, &p).unwrap_err().to_string().contains("state.r_l"));
+    /// x.r_l = cardan_attitude(0.2, 3.0);
+    /// assert!(x.validate_for(Model::TwoDofAnkle, &p).is_ok());
+    /// ```
+    pub fn validate_for(&self, model: crate::model::Model, params: &Params) -> Result<()> {
+        use crate::error::RmpError;
+        use crate::model::Model;
+        self.validate(params)?;
+        match model {
+            Model::Full => Ok(()),
+            Model::FixedMasses if self.s_dot != Vector3::zeros() => Err(RmpError::Invalid {
+                field: "state.s_dot".into(),
+                why: "must be zero for the fixed_masses model".into(),
+            }),
+            Model::FixedMasses => Ok(()),
+            Model::TwoDofAnkle => {
+                if self.r_l[(0, 1)].abs() > ROTATION_TOL {
+                    return Err(RmpError::Invalid {
+                        field: "state.r_l".into(),
+                        why: "not of the two-DOF ankle's form exp(α e1^×) exp(β e2^×)".into(),
+                    });
+                }
+                let beta = crate::model::cardan_beta(&self.r_l);
+                let n = Vector3::new(-beta.sin(), 0.0, beta.cos());
+                if n.dot(&self.omega_l).abs() > ROTATION_TOL * (1.0 + self.omega_l.norm()) {
+                    return Err(RmpError::Invalid {
+                        field: "state.omega_l".into(),
+                        why: "has a component the two-DOF ankle forbids (nᵀ Ω_L ≠ 0)".into(),
+                    });
+                }
+                Ok(())
+            }
+        }
+    }
+
     /// The state seen from an inertial frame rotated by `q` about `e3` (heading
     /// change): only `R_L` changes, to `q R_L`.
     ///

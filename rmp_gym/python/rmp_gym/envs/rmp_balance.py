@@ -332,11 +332,7 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
         dict[str, Any],
     ]:
         a = check_actions(actions, (self.num_envs, _rmp_gym.ACT_DIM))
-        steps = self._core.episode_steps().astype(np.int64)
         obs, reward, terminated, truncated, info = self._core.step(a)
-        # The core truncates only episodes that did not terminate; Gymnasium's TimeLimit
-        # (the single env's) reports both when the limit step also terminates.
-        truncated |= terminated & (steps + 1 >= self.config["max_episode_steps"])
         infos = vector_infos(info)
         if self.autoreset_mode == AutoresetMode.SAME_STEP and info["has_final"].any():
             has_final = info["has_final"]
