@@ -223,15 +223,21 @@ def hat(v: F64) -> F64:
     )
 
 
+#: Below this |θ|² the series are exact to round-off (rmp_core::math::SERIES_T2).
+SERIES_T2 = 1e-2
+
+
 def so3_exp(theta: F64) -> F64:
     """Rodrigues' formula ``exp(θ^×) = I + (sin t / t) θ^× + ((1 − cos t)/t²) (θ^×)²``,
-    ``t = |θ|``, with the Taylor series below ``t² = 1e-8`` (as ``rmp_core::math``)."""
+    ``t = |θ|``, with Taylor series through t⁸ below ``t² = 0.01`` (as ``rmp_core::math``)."""
     t2 = np.einsum("ni,ni->n", theta, theta)
-    small = t2 < 1e-8
+    small = t2 < SERIES_T2
     ts2 = np.where(small, 1.0, t2)  # 1.0: a placeholder, so that nothing divides by 0
     t = np.sqrt(ts2)
-    a = np.where(small, 1.0 - t2 / 6.0 + t2 * t2 / 120.0, np.sin(t) / t)
-    b = np.where(small, 0.5 - t2 / 24.0 + t2 * t2 / 720.0, (1.0 - np.cos(t)) / ts2)
+    a_series = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)))
+    b_series = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))))
+    a = np.where(small, a_series, np.sin(t) / t)
+    b = np.where(small, b_series, (1.0 - np.cos(t)) / ts2)
     k = hat(theta)
     return np.eye(3) + k * a[:, None, None] + (k @ k) * b[:, None, None]
 
@@ -239,14 +245,14 @@ def so3_exp(theta: F64) -> F64:
 def dexp_inv(theta: F64, omega: F64) -> F64:
     """Inverse right-trivialised differential of ``exp``:
     ``Ω + ½ θ×Ω + c(|θ|) θ×(θ×Ω)``, ``c(t) = 1/t² − (1 + cos t)/(2 t sin t)``,
-    with the Taylor series ``1/12 + t²/720 + t⁴/30240`` below ``t² = 1e-6``."""
+    with its Taylor series through t⁶ below ``t² = 0.01``."""
     t2 = np.einsum("ni,ni->n", theta, theta)
-    small = t2 < 1e-6
+    small = t2 < SERIES_T2
     ts2 = np.where(small, 1.0, t2)
     t = np.sqrt(ts2)
     c = np.where(
         small,
-        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
+        1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 / 1209600.0)),
         1.0 / ts2 - (1.0 + np.cos(t)) / (2.0 * t * np.sin(t)),
     )
     tw = np.cross(theta, omega)
