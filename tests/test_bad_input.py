@@ -14,10 +14,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-from rmp_gym.sb3 import RMPVecEnv
 
 import rmp_gym
 from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, physics
+from rmp_gym.sb3 import RMPVecEnv
 
 BAD_GAINS = {"a": [1.5, 1.2, 1.8]}  # Theorem 1 needs a3 > a2 > a1 > 0
 NOT_SPD = [[0.49, 0.0, 0.0], [0.0, -0.455, 0.0], [0.0, 0.0, 0.315]]

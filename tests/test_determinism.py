@@ -9,9 +9,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
-from rmp_gym.sb3 import RMPVecEnv
 
 from rmp_gym import RMPBalanceVectorEnv
+from rmp_gym.sb3 import RMPVecEnv
 
 SEED = 77
 MAX_STEPS = 25

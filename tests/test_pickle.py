@@ -15,9 +15,9 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
-from rmp_gym.sb3 import RMPVecEnv
 
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
+from rmp_gym.sb3 import RMPVecEnv
 
 # Every random stream in use, and short episodes, so that the copy must carry the
 # generators and the counters to continue like the original.

@@ -8,9 +8,9 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
-from rmp_gym.sb3 import RMPVecEnv
 
 from rmp_gym import RMPBalanceVectorEnv, physics
+from rmp_gym.sb3 import RMPVecEnv
 
 UPRIGHT = physics.State(rho=0.35, r_l=np.diag([-1.0, 1.0, -1.0]))
 HAS_MOVIEPY = importlib.util.find_spec("moviepy") is not None

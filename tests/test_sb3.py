@@ -14,7 +14,6 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from rmp_gym.sb3 import RMPVecEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import (
@@ -26,6 +25,7 @@ from stable_baselines3.common.vec_env import (
 )
 
 from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, physics
+from rmp_gym.sb3 import RMPVecEnv
 
 EPISODE = 1000
 

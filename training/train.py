@@ -19,12 +19,12 @@ from pathlib import Path
 
 import torch
 import yaml
-from rmp_gym.sb3 import RMPVecEnv
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import rmp_gym
+from rmp_gym.sb3 import RMPVecEnv
 from training.common import (
     DEFAULT_CONFIG,
     SHIPPED_MODEL,
