@@ -83,12 +83,13 @@ def test_sb3_images() -> None:
 )
 def test_record_video(tmp_path: Path) -> None:
     env = gym.make("RMPBalance-v0", render_mode="rgb_array", max_episode_steps=10)
-    env = gym.wrappers.RecordVideo(env, str(tmp_path), episode_trigger=lambda ep: True)
+    folder = tmp_path / "videos"  # RecordVideo warns about an existing folder
+    env = gym.wrappers.RecordVideo(env, str(folder), episode_trigger=lambda ep: True)
     env.reset(seed=0)
     done = False
     while not done:
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
         done = terminated or truncated
     env.close()
-    videos = list(tmp_path.glob("*.mp4"))
+    videos = list(folder.glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 0
