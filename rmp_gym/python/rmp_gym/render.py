@@ -373,7 +373,7 @@ class RMPRenderer:
             t = None
             qx = np.broadcast_to(px, (y1 - y0, x1 - x0))
             qy = np.broadcast_to(py, (y1 - y0, x1 - x0))
-            rs = np.float32(ra)
+            rs = np.full((y1 - y0, x1 - x0), ra, dtype=np.float32)
         d2 = qx * qx + qy * qy
         d = np.sqrt(d2)
         alpha = (rs + 0.5 - d).clip(0.0, 1.0)

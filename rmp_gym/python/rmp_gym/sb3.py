@@ -57,7 +57,7 @@ class RMPVecEnv(VecEnv):
         base = random_seed() if seed is None else int(seed)
         self._core = _rmp_gym.BatchEnv(dumps(self.config), num_envs, base, "same_step", threads)
         self._actions: NDArray[np.float32] | None = None
-        self._renderer = None
+        self._renderer: Any = None
         super().__init__(num_envs, obs_space, act_space)
         # The first reset() starts env i's episode of seed `base + i`, as a single env's
         # reset(seed=base + i) and SB3's `venv.seed(base)` do.

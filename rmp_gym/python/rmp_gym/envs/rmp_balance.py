@@ -188,7 +188,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], _Renderab
         if "max_episode_steps" not in config:
             config["max_episode_steps"] = _NO_LIMIT
         self.config = make_config(**config)
-        self.observation_space, self.action_space = spaces_for(self.config)
+        self.observation_space, self.action_space = spaces_for(self.config)  # type: ignore[assignment]
         self._core = _rmp_gym.BatchEnv(dumps(self.config), 1, random_seed(), "disabled", 1)
         self._renderer = None
 
@@ -305,6 +305,7 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        seeds: list[int | None] | None
         if seed is None:
             seeds = None
         elif isinstance(seed, int | np.integer):
@@ -352,8 +353,10 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override]
         if self.render_mode is None:
-            return self._render_env(0)  # warns
-        return tuple(self._render_env(i) for i in range(self.num_envs))  # type: ignore[misc]
+            self._render_env(0)  # warns
+            return None
+        frames = [self._render_env(i) for i in range(self.num_envs)]
+        return tuple(f for f in frames if f is not None)
 
     def states(self) -> NDArray[np.float64]:
         """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
