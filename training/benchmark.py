@@ -66,7 +66,8 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
 def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
     """A policy, or a factory ``env -> policy``: experts are built per condition so that
     they map into that condition's action box."""
-    return policy if hasattr(policy, "predict") else policy(env)
+    is_factory = isinstance(policy, type) or not hasattr(policy, "predict")
+    return policy(env) if is_factory else policy
 
 
 def physical_inputs(config: dict[str, Any], actions: np.ndarray) -> np.ndarray:
@@ -85,7 +86,8 @@ class Episodes:
     """Per-episode results of one policy under one condition."""
 
     success: np.ndarray
-    fell: np.ndarray
+    fell: np.ndarray  # terminated because the leg fell (tilt ≥ 90°)
+    ended: np.ndarray  # terminated for any reason (fell, leg or mass limit, ...)
     settle_s: np.ndarray
     ret: np.ndarray
     effort: np.ndarray
@@ -118,7 +120,7 @@ def run_episodes(
     dt, steps = cfg["dt"], cfg["max_episode_steps"]
     alive = np.ones(n, dtype=bool)
     ret, effort, peak = np.zeros(n), np.zeros(n), np.zeros(n)
-    success, fell = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    success, ended_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     last_unsettled = np.zeros(n)
     reason = np.full(n, "", dtype=object)
     trace: dict[str, list] = {"states": [], "inputs": []} if record else {}
@@ -140,19 +142,20 @@ def run_episodes(
         last_unsettled[alive & unsettled] = t
         ended = alive & (term | trunc)
         success[ended] = info["is_success"][ended]
-        fell[ended & term] = True
+        ended_early[ended & term] = True
         reason[ended & term] = info["reason"][ended & term]
         alive &= ~ended
         if bar is not None and ended.any():
             bar.update(int(ended.sum()))
         if not alive.any():
             break
-    settle = np.where(~fell & (last_unsettled < steps * dt), last_unsettled, np.nan)
+    settle = np.where(~ended_early & (last_unsettled < steps * dt), last_unsettled, np.nan)
     rec = None
     if record:
         rec = {key: np.stack(v) for key, v in trace.items()}
         rec["t"] = np.arange(len(rec["states"])) * dt
-    return Episodes(success, fell, settle, ret, effort, peak, reason), rec
+    fell = reason == "fell"
+    return Episodes(success, fell, ended_early, settle, ret, effort, peak, reason), rec
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -179,6 +182,7 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
         "success_lo": lo,
         "success_hi": hi,
         "fall_rate": float(ep.fell.mean()),
+        "limit_rate": float((ep.ended & ~ep.fell).mean()),
         "median_settle_s": float(np.median(settle)) if len(settle) else math.nan,
         "mean_return": float(ep.ret.mean()),
         "effort": float(ep.effort.mean()),
@@ -188,8 +192,9 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
 
 def markdown(rows: list[dict[str, Any]]) -> str:
     head = (
-        "| condition | policy | success (95 % CI) | falls | median settle (s) | mean return "
-        "| effort ∫‖Δu‖²dt | peak ‖τ_L‖ (N·m) |\n|---|---|---|---|---|---|---|---|\n"
+        "| condition | policy | success (95 % CI) | falls | limits | median settle (s) "
+        "| mean return | effort ∫‖Δu‖²dt | peak ‖τ_L‖ (N·m) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -197,7 +202,8 @@ def markdown(rows: list[dict[str, Any]]) -> str:
         lines.append(
             f"| {r['condition']} | {r['policy']} | {100 * r['success']:.1f} % "
             f"[{100 * r['success_lo']:.1f}, {100 * r['success_hi']:.1f}] | "
-            f"{100 * r['fall_rate']:.1f} % | {settle} | {r['mean_return']:.1f} | "
+            f"{100 * r['fall_rate']:.1f} % | {100 * r['limit_rate']:.1f} % | {settle} | "
+            f"{r['mean_return']:.1f} | "
             f"{r['effort']:.1f} | {r['peak_tau']:.2f} |"
         )
     return head + "\n".join(lines) + "\n"
@@ -247,7 +253,10 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
     axes[0, 0].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
-    fig.suptitle("From the paper's start: Theorem 1 (solid) vs PPO (dashed); colours = components")
+    fig.suptitle(
+        "From the paper's start: Theorem 1 with the paper's gains (solid), PPO (dashed), "
+        "Theorem 1 tuned (dotted); colours = components"
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -315,7 +324,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                             "episode": i,
                             "seed": args.seed + i,
                             "success": bool(ep.success[i]),
-                            "fell": bool(ep.fell[i]),
+                            "terminated": bool(ep.ended[i]),
                             "reason": ep.reason[i],
                             "settle_s": ep.settle_s[i],
                             "return": ep.ret[i],
@@ -344,7 +353,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
         f"paper_start is one deterministic episode):\n{notes}\nSuccess: tilt ≤ "
         f"{make_config()['success']['tilt_deg']}° and at rest at the end of the episode; "
-        f"settle: tilt below {SETTLE_DEG}° for good; effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt.\n"
+        f"falls: terminated by tilt ≥ 90°; limits: terminated by the leg-length, proof-mass or "
+        f"rate limits; settle: tilt below {SETTLE_DEG}° for good (episodes that did not "
+        f"terminate); effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt.\n"
         f"\nBalance envelope ({env_eps} episodes per point):\n\n{markdown(env_rows)}"
     )
     with open(out / "benchmark.csv", "w", newline="") as f:

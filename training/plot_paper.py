@@ -1,6 +1,6 @@
 """Figures 5–11 of the paper from the Rust core's Section 5 simulation.
 
-    python -m training.plot_paper --out results/paper_scenario.png
+python -m training.plot_paper --out results/paper_scenario.png
 """
 
 from __future__ import annotations
