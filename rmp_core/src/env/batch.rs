@@ -11,7 +11,7 @@ use crate::control::lyapunov;
 use crate::env::EnvConfig;
 use crate::env::action::action_to_input;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
-use crate::env::reward::{Termination, is_success, reward, termination};
+use crate::env::reward::{Termination, reward_at, success_at, termination};
 use crate::env::start::{apply_push, episode_params, sample_push, sample_start};
 use crate::error::{Result, RmpError};
 use crate::model::{Input, Params, State, energy};
@@ -136,11 +136,16 @@ struct Snapshot {
 }
 
 fn info_of(config: &EnvConfig, params: &Params, x: &State, reason: Termination) -> StepInfo {
+    info_at(config, params, x, x.tilt(), reason)
+}
+
+/// [`info_of`] with the tilt (radians) already computed.
+fn info_at(config: &EnvConfig, params: &Params, x: &State, tilt: f64, reason: Termination) -> StepInfo {
     StepInfo {
-        tilt_deg: x.tilt().to_degrees(),
+        tilt_deg: tilt.to_degrees(),
         lyapunov: lyapunov(params, &config.gains, &config.targets, x),
         energy: energy(params, x),
-        is_success: reason == Termination::None && is_success(config, x),
+        is_success: reason == Termination::None && success_at(config, x, tilt),
         reason,
     }
 }
@@ -204,14 +209,15 @@ fn advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], out: &mut EnvOut
     }
     slot.state = x;
     slot.steps += 1;
-    out.reward = if reason == Termination::NonFinite { 0.0 } else { reward(config, &x, &a) as f32 };
+    let tilt = x.tilt(); // once, for the reward and the info
+    out.reward = if reason == Termination::NonFinite { 0.0 } else { reward_at(config, &x, tilt, &a) as f32 };
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
     out.truncated = slot.steps >= config.max_episode_steps;
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
     observe(config, &x, &mut slot.rng, &mut out.obs);
-    out.info = info_of(config, &p, &x, reason);
+    out.info = info_at(config, &p, &x, tilt, reason);
 }
 
 fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {

@@ -66,9 +66,15 @@ pub fn termination(params: &Params, x: &State) -> Termination {
 /// Heading does not enter: `Φ` depends on `Γ_L` alone.
 #[inline]
 pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
+    reward_at(config, x, x.tilt(), action)
+}
+
+/// [`reward`] with the tilt (radians) already computed.
+#[inline]
+pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32; 7]) -> f64 {
     let w = &config.reward;
     let t = &config.targets;
-    let tilt = (x.tilt() / std::f64::consts::FRAC_PI_2).min(1.0);
+    let tilt = (tilt / std::f64::consts::FRAC_PI_2).min(1.0);
     let dr = (x.rho - t.rho_e) / w.rho_scale;
     let ds = (x.s - t.s_e).norm_squared() / (w.s_scale * w.s_scale);
     let motion = (x.rho_dot / 0.5).powi(2)
@@ -87,8 +93,14 @@ pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
 /// `|ρ − ρ_e| ≤ success.rho_error`.
 #[inline]
 pub fn is_success(config: &EnvConfig, x: &State) -> bool {
+    success_at(config, x, x.tilt())
+}
+
+/// [`is_success`] with the tilt (radians) already computed.
+#[inline]
+pub(crate) fn success_at(config: &EnvConfig, x: &State, tilt: f64) -> bool {
     let s = &config.success;
-    x.tilt().to_degrees() <= s.tilt_deg
+    tilt.to_degrees() <= s.tilt_deg
         && x.omega_l.norm() <= s.omega_l
         && (x.rho - config.targets.rho_e).abs() <= s.rho_error
 }

@@ -1,0 +1,18 @@
+//! Step a batch of the default task in a loop (for profiling):
+//! `cargo run --release --example step_loop -- [N] [steps] [threads]`.
+
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, EnvConfig};
+
+fn main() {
+    let a: Vec<usize> = std::env::args().skip(1).filter_map(|s| s.parse().ok()).collect();
+    let (n, steps, threads) =
+        (*a.first().unwrap_or(&4096), *a.get(1).unwrap_or(&500), *a.get(2).unwrap_or(&1));
+    let mut env = BatchEnv::new(EnvConfig::default(), n, 0, AutoresetMode::NextStep, threads).unwrap();
+    let actions: Vec<f32> = (0..n * ACT_DIM).map(|k| if k % ACT_DIM == 1 { 0.05 } else { 0.0 }).collect();
+    let t0 = std::time::Instant::now();
+    for _ in 0..steps {
+        env.step(&actions).unwrap();
+    }
+    let s = t0.elapsed().as_secs_f64();
+    println!("{n} envs × {steps} steps on {threads} thread(s): {:.0} env-steps/s", (n * steps) as f64 / s);
+}
