@@ -379,3 +379,24 @@ def test_random_actions_never_give_nan(config: dict[str, Any]) -> None:
         reasons.update(info["reason"][terminated])
     assert np.all(np.isfinite(venv.states()))
     assert sum(reasons.values()) > n  # plenty of episode ends on the way
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, True])
+def test_bad_seed_is_rejected_before_anything_changes(seed) -> None:
+    from rmp_gym import physics
+
+    env = gym.make("RMPBalance-v0").unwrapped
+    env.reset(seed=3)
+    env.step(np.zeros(7, dtype=np.float32))
+    before = env._core.snapshot()
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=seed, options={"state": physics.paper_initial_state()})
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=seed)
+    assert env._core.snapshot() == before
+    venv = RMPBalanceVectorEnv(num_envs=2)
+    venv.reset(seed=0)
+    before = venv._core.snapshot()
+    with pytest.raises(ValueError, match="seed"):
+        venv.reset(seed=seed if seed != 2**64 else 2**64 - 1)  # seed + 1 overflows too
+    assert venv._core.snapshot() == before

@@ -208,3 +208,17 @@ def test_subproc_vec_env_of_gymnasium_envs() -> None:
         assert n_done == n * (steps // 12)
     finally:
         sub.close()
+
+
+def test_set_options_state_starts_that_env_from_it() -> None:
+    from rmp_gym import physics
+
+    venv = RMPVecEnv(num_envs=3, seed=0)
+    x0 = physics.paper_initial_state()
+    venv.set_options([{}, {"state": x0}, {}])
+    obs = venv.reset()
+    np.testing.assert_allclose(venv.states()[1], x0.to_array())
+    assert abs(venv.reset_infos[1]["tilt_deg"] - physics.tilt_deg(x0)) < 1e-12
+    np.testing.assert_array_equal(obs[0], RMPVecEnv(num_envs=3, seed=0).reset()[0])
+    with pytest.raises(ValueError, match="indices"):
+        venv.set_attr("render_mode", None, indices=[0])

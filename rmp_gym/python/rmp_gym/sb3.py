@@ -27,12 +27,19 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
-from rmp_gym.envs.rmp_balance import REASONS, check_actions, random_seed, spaces_for
+from rmp_gym.envs.rmp_balance import (
+    REASONS,
+    CoreBacked,
+    check_actions,
+    random_seed,
+    spaces_for,
+)
+from rmp_gym.physics import as_state_array
 
 __all__ = ["RMPVecEnv"]
 
 
-class RMPVecEnv(VecEnv):
+class RMPVecEnv(CoreBacked, VecEnv):
     """``num_envs`` RMPBalance-v0 envs for stable-baselines3.
 
     :param num_envs: batch size.
@@ -69,6 +76,13 @@ class RMPVecEnv(VecEnv):
     def reset(self) -> NDArray[np.float32]:
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
         obs, info = self._core.reset(seeds, None)
+        # Per-env options (``set_options``): ``{"state": s}`` starts env i from state s.
+        for i, opts in enumerate(self._options):
+            if opts.get("state") is not None:
+                obs_i, info_i = self._core.reset_to_state(i, as_state_array(opts["state"]))
+                obs[i] = obs_i[i]
+                for key in info:
+                    info[key][i] = info_i[key][i]
         self.reset_infos = self._infos(info, None)
         self._reset_seeds()
         self._reset_options()
@@ -128,6 +142,8 @@ class RMPVecEnv(VecEnv):
         return [getattr(self, attr_name) for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        if indices is not None and sorted(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError("indices: RMPVecEnv's attributes belong to the whole batch")
         setattr(self, attr_name, value)
 
     def env_method(
@@ -168,16 +184,7 @@ class RMPVecEnv(VecEnv):
         return self._core.states()
 
     def _render(self, index: int) -> NDArray[np.uint8] | None:
-        if self.render_mode != "rgb_array":
-            return None
-        if self._renderer is None:
-            from rmp_gym.render import RMPRenderer
-
-            self._renderer = RMPRenderer()
-        x = self._core.states()[index]
-        return self._renderer.render(
-            float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
-        )
+        return self._frame(index) if self.render_mode == "rgb_array" else None
 
     def _get_indices(self, indices: VecEnvIndices) -> Iterable[int]:
         if indices is None:
@@ -185,13 +192,3 @@ class RMPVecEnv(VecEnv):
         if isinstance(indices, int):
             return [indices]
         return indices
-
-    def __getstate__(self) -> dict[str, Any]:
-        d = self.__dict__.copy()
-        d["_core"] = self._core.snapshot()
-        d["_renderer"] = None
-        return d
-
-    def __setstate__(self, d: dict[str, Any]) -> None:
-        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
-        self.__dict__.update(d)

@@ -135,9 +135,24 @@ def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
     return np.ascontiguousarray(a, dtype=np.float32)
 
 
+_REASON_ARRAY = np.asarray(REASONS, dtype=object)
+
+
 def reason_strings(codes: NDArray[np.uint8]) -> NDArray[np.object_]:
     """Termination codes as their names (``""`` while running)."""
-    return np.array([REASONS[c] for c in codes], dtype=object)
+    return _REASON_ARRAY[codes]
+
+
+def check_seed(seed: Any, offset: int = 0) -> int | None:
+    """A seed as an int in ``[0, 2**64 − offset)`` (``None`` passes); ``ValueError``
+    naming ``seed`` otherwise, before anything is reset."""
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"seed: expected a non-negative int, got {seed!r}")
+    if not 0 <= int(seed) < 2**64 - offset:
+        raise ValueError(f"seed: {seed} is outside [0, 2**64 - {offset + 1}]")
+    return int(seed)
 
 
 def spaces_for(config: dict[str, Any]) -> tuple[spaces.Box, spaces.Box]:
@@ -153,17 +168,15 @@ def random_seed() -> int:
     return secrets.randbits(63)
 
 
-class _Renderable:
-    """``rgb_array`` rendering of a core batch's env ``render_index``."""
+class CoreBacked:
+    """What every front end over a core ``BatchEnv`` shares: drawing env ``index`` as an
+    ``rgb_array`` frame, and pickling through the core's exact snapshot."""
 
     render_mode: str | None
     _core: Any
     _renderer: Any = None
 
-    def _render_env(self, index: int) -> NDArray[np.uint8] | None:
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; use render_mode='rgb_array'")
-            return None
+    def _frame(self, index: int) -> NDArray[np.uint8]:
         if self._renderer is None:
             from rmp_gym.render import RMPRenderer
 
@@ -173,8 +186,24 @@ class _Renderable:
             float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
         )
 
+    def _render_env(self, index: int) -> NDArray[np.uint8] | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; use render_mode='rgb_array'")
+            return None
+        return self._frame(index)
 
-class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], _Renderable):
+    def __getstate__(self) -> dict[str, Any]:
+        d = self.__dict__.copy()
+        d["_core"] = self._core.snapshot()
+        d["_renderer"] = None
+        return d
+
+    def __setstate__(self, d: dict[str, Any]) -> None:
+        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
+        self.__dict__.update(d)
+
+
+class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacked):
     __doc__ = __doc__
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -195,6 +224,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], _Renderab
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        seed = check_seed(seed)
         state = (options or {}).get("state")
         if state is not None:
             x = as_state_array(state)
@@ -233,16 +263,6 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], _Renderab
             "reason": REASONS[int(info["reason"][0])],
         }
 
-    def __getstate__(self) -> dict[str, Any]:
-        d = self.__dict__.copy()
-        d["_core"] = self._core.snapshot()
-        d["_renderer"] = None
-        return d
-
-    def __setstate__(self, d: dict[str, Any]) -> None:
-        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
-        self.__dict__.update(d)
-
 
 def vector_infos(info: dict[str, Any]) -> dict[str, Any]:
     """Core info arrays in Gymnasium's vector layout (every key with its ``_key`` mask)."""
@@ -255,7 +275,7 @@ def vector_infos(info: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-class RMPBalanceVectorEnv(VectorEnv, _Renderable):
+class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
     """``num_envs`` RMPBalance-v0 envs as one Rust batch (see :class:`RMPBalanceEnv`).
 
     Env ``i`` of ``reset(seed=s)`` is seeded with ``s + i``, exactly as a single env
@@ -308,10 +328,13 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
         seeds: list[int | None] | None
         if seed is None:
             seeds = None
-        elif isinstance(seed, int | np.integer):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif not isinstance(seed, list | tuple | np.ndarray):
+            base = check_seed(seed, self.num_envs - 1)
+            assert base is not None
+            seed = base
+            seeds = [base + i for i in range(self.num_envs)]
         else:
-            seeds = list(seed)
+            seeds = [check_seed(s) for s in seed]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
         mask = (options or {}).get("reset_mask")
@@ -361,13 +384,3 @@ class RMPBalanceVectorEnv(VectorEnv, _Renderable):
     def states(self) -> NDArray[np.float64]:
         """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
         return self._core.states()
-
-    def __getstate__(self) -> dict[str, Any]:
-        d = self.__dict__.copy()
-        d["_core"] = self._core.snapshot()
-        d["_renderer"] = None
-        return d
-
-    def __setstate__(self, d: dict[str, Any]) -> None:
-        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
-        self.__dict__.update(d)
