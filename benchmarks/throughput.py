@@ -125,13 +125,16 @@ def bench_mujoco(n: int, threads: int, horizon: int):
     import mujoco
 
     from benchmarks.peers import mujoco_rmp
-    from rmp_gym import RMPBalanceVectorEnv
+    from rmp_gym import RMPBalanceVectorEnv, make_params
 
     model = mujoco_rmp.make_model(timestep=0.01)
     start = RMPBalanceVectorEnv(num_envs=n)
     start.reset(seed=0)
     x0 = np.stack([mujoco_rmp.full_state_from_state(model, s) for s in start.states()])
+    # Hover controls (f_L = m g, as the Rust benches' mid-range action): the same work.
     u = np.zeros((n, horizon, model.nu))
+    params = make_params()
+    u[:, :, 0] = (6 * params["m_p"] + params["m_l"]) * params["g"]
     datas = [mujoco.MjData(model) for _ in range(threads)]
     data_arg = datas if threads > 1 else datas[0]
     out = np.empty((n, horizon, x0.shape[1]))
@@ -242,6 +245,10 @@ def main(argv: list[str] | None = None) -> None:
                         horizon = 2 if n >= 65536 else 20 if n >= 4096 else 100
                         step = bench_mujoco(n, threads, horizon)
                         med, lo, hi = measure(step, n * horizon // 2, repeats, args.min_time)
+                        if threads > 1:
+                            import mujoco.rollout
+
+                            mujoco.rollout.shutdown_persistent_pool()
                     else:
                         med, lo, hi = measure(fn(n, threads), n, repeats, args.min_time)
                 except ImportError as e:

@@ -25,7 +25,8 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, make_config, physics
+from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, _rmp_gym, make_config, physics
+from rmp_gym.config import dumps
 from training.common import ROOT, SHIPPED_MODEL, SHIPPED_VECNORM, LearnedPolicy
 from training.conditions import CONDITIONS, push_envelope_condition
 
@@ -71,14 +72,8 @@ def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
 
 
 def physical_inputs(config: dict[str, Any], actions: np.ndarray) -> np.ndarray:
-    """The inputs ``(f_L, τ_L, u_s)`` that clipped actions command (rmp_core::env::action)."""
-    a = np.clip(actions.astype(np.float64), -1.0, 1.0)
-    f0, f1 = config["action"]["f_l"]
-    u = np.empty_like(a)
-    u[:, 0] = f0 + 0.5 * (a[:, 0] + 1.0) * (f1 - f0)
-    u[:, 1:4] = a[:, 1:4] * np.asarray(config["action"]["tau_l"])
-    u[:, 4:7] = a[:, 4:7] * np.asarray(config["action"]["u_s"])
-    return u
+    """The inputs ``(f_L, τ_L, u_s)`` that actions command: the core's own mapping."""
+    return _rmp_gym.actions_to_inputs(np.ascontiguousarray(actions, np.float32), dumps(config))
 
 
 @dataclass
@@ -90,7 +85,8 @@ class Episodes:
     ended: np.ndarray  # terminated for any reason (fell, leg or mass limit, ...)
     settle_s: np.ndarray
     ret: np.ndarray
-    effort: np.ndarray
+    effort: np.ndarray  # ∫‖u − u_hover‖² dt, u_hover = (m g, 0, 0)
+    chatter: np.ndarray  # mean ‖a_k − a_{k−1}‖² per step, in action units
     peak_tau: np.ndarray
     reason: np.ndarray
 
@@ -115,11 +111,13 @@ def run_episodes(
         x0 = physics.paper_initial_state().to_array()
         for i in range(n):
             obs[i] = env._core.reset_to_state(i, x0)[0][i]
-    m_g = sum(6 * [cfg["params"]["m_p"]]) + cfg["params"]["m_l"]
-    m_g *= cfg["params"]["g"]
+    # Hover: f_L = m g with m = 6 m_p + m_L (Section 3.2.2), no torque or mass force.
+    m_g = (6 * cfg["params"]["m_p"] + cfg["params"]["m_l"]) * cfg["params"]["g"]
     dt, steps = cfg["dt"], cfg["max_episode_steps"]
     alive = np.ones(n, dtype=bool)
     ret, effort, peak = np.zeros(n), np.zeros(n), np.zeros(n)
+    chatter, steps_alive = np.zeros(n), np.zeros(n)
+    prev_actions: np.ndarray | None = None
     success, ended_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     last_unsettled = np.zeros(n)
     reason = np.full(n, "", dtype=object)
@@ -137,6 +135,11 @@ def run_episodes(
         du[:, 0] -= m_g
         effort[alive] += (du[alive] ** 2).sum(axis=1) * dt
         peak[alive] = np.maximum(peak[alive], np.linalg.norm(u[alive, 1:4], axis=1))
+        clipped = np.clip(actions, -1.0, 1.0)
+        if prev_actions is not None:
+            chatter[alive] += ((clipped - prev_actions)[alive] ** 2).sum(axis=1)
+            steps_alive[alive] += 1
+        prev_actions = clipped
         t = (k + 1) * dt
         unsettled = info["tilt_deg"] >= SETTLE_DEG
         last_unsettled[alive & unsettled] = t
@@ -155,7 +158,9 @@ def run_episodes(
         rec = {key: np.stack(v) for key, v in trace.items()}
         rec["t"] = np.arange(len(rec["states"])) * dt
     fell = reason == "fell"
-    return Episodes(success, fell, ended_early, settle, ret, effort, peak, reason), rec
+    chatter = chatter / np.maximum(steps_alive, 1)
+    episodes = Episodes(success, fell, ended_early, settle, ret, effort, chatter, peak, reason)
+    return episodes, rec
 
 
 def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -186,6 +191,7 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
         "median_settle_s": float(np.median(settle)) if len(settle) else math.nan,
         "mean_return": float(ep.ret.mean()),
         "effort": float(ep.effort.mean()),
+        "chatter": float(ep.chatter.mean()),
         "peak_tau": float(ep.peak_tau.max()),
     }
 
@@ -193,8 +199,8 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
 def markdown(rows: list[dict[str, Any]]) -> str:
     head = (
         "| condition | policy | success (95 % CI) | falls | limits | median settle (s) "
-        "| mean return | effort ∫‖Δu‖²dt | peak ‖τ_L‖ (N·m) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n"
+        "| mean return | effort | chatter | peak ‖τ_L‖ (N·m) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
@@ -204,7 +210,7 @@ def markdown(rows: list[dict[str, Any]]) -> str:
             f"[{100 * r['success_lo']:.1f}, {100 * r['success_hi']:.1f}] | "
             f"{100 * r['fall_rate']:.1f} % | {100 * r['limit_rate']:.1f} % | {settle} | "
             f"{r['mean_return']:.1f} | "
-            f"{r['effort']:.1f} | {r['peak_tau']:.2f} |"
+            f"{r['effort']:.1f} | {r['chatter']:.4f} | {r['peak_tau']:.2f} |"
         )
     return head + "\n".join(lines) + "\n"
 
@@ -329,6 +335,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                             "settle_s": ep.settle_s[i],
                             "return": ep.ret[i],
                             "effort": ep.effort[i],
+                            "chatter": ep.chatter[i],
                             "peak_tau": ep.peak_tau[i],
                         }
                     )
@@ -349,13 +356,16 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     wall = time.perf_counter() - t0
     table = markdown(rows)
     notes = "".join(f"- **{c}**: {CONDITIONS[c][0]}\n" for c in args.conditions)
+    succ = make_config()["success"]
     (out / "benchmark.md").write_text(
         f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
-        f"paper_start is one deterministic episode):\n{notes}\nSuccess: tilt ≤ "
-        f"{make_config()['success']['tilt_deg']}° and at rest at the end of the episode; "
+        f"paper_start is one deterministic episode):\n{notes}\nSuccess: at the end of the "
+        f"episode, tilt ≤ {succ['tilt_deg']}°, ‖Ω_L‖ ≤ {succ['omega_l']} rad/s and "
+        f"|ρ − ρ_e| ≤ {succ['rho_error']} m; "
         f"falls: terminated by tilt ≥ 90°; limits: terminated by the leg-length, proof-mass or "
         f"rate limits; settle: tilt below {SETTLE_DEG}° for good (episodes that did not "
-        f"terminate); effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt.\n"
+        f"terminate); effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt (N², N²m², N²: distance from "
+        f"hovering); chatter: mean ‖a_k − a_{{k−1}}‖² per step of the clipped action.\n"
         f"\nBalance envelope ({env_eps} episodes per point):\n\n{markdown(env_rows)}"
     )
     with open(out / "benchmark.csv", "w", newline="") as f:

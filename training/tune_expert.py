@@ -25,7 +25,7 @@ SEED, EPISODES = 100_000, 64
 def candidates():
     base = make_gains()
     for k, lw, a, pg in itertools.product(
-        [1.0, 5.0, 20.0], [1.0, 2.0], [1.0, 3.0, 8.0], [1.0, 4.0]
+        [1.0, 5.0, 20.0, 50.0], [1.0, 2.0, 4.0], [1.0, 3.0, 8.0, 16.0], [1.0, 4.0]
     ):
         g = dict(base)
         g["k"] = base["k"] * k

@@ -12,6 +12,7 @@ mod physics;
 #[pymodule]
 fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyBatchEnv>()?;
+    m.add_class::<physics::Theorem1Expert>()?;
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
     m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
     m.add("STATE_LEN", convert::STATE_LEN)?;
@@ -34,6 +35,6 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(physics::tilt_deg, m)?)?;
     m.add_function(wrap_pyfunction!(physics::jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(physics::closed_loop, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::expert_actions, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::actions_to_inputs, m)?)?;
     Ok(())
 }

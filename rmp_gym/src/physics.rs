@@ -324,33 +324,69 @@ pub fn closed_loop<'py>(
     Ok(d)
 }
 
-/// Theorem 1 on a batch of observations (`N × 32` float32) with the nominal parameters
-/// of the configuration, mapped into the action box: `N × 7` float32.
+/// The physical inputs `[f_L, τ_L, u_s]` (`N × 7` float64) that actions (`N × 7`
+/// float32, clipped to the box) command under a configuration's actuator limits.
 #[pyfunction]
-#[pyo3(signature = (obs, config_json=None, gains_json=None))]
-pub fn expert_actions<'py>(
+#[pyo3(signature = (actions, config_json=None))]
+pub fn actions_to_inputs<'py>(
     py: Python<'py>,
-    obs: PyReadonlyArray2<'py, f32>,
+    actions: PyReadonlyArray2<'py, f32>,
     config_json: Option<&str>,
-    gains_json: Option<&str>,
-) -> PyResult<Bound<'py, PyArray2<f32>>> {
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let c = guard(|| convert::config(config_json))?;
-    let g = match gains_json {
-        Some(_) => guard(|| convert::gains(gains_json))?,
-        None => c.gains,
-    };
-    let shape = obs.shape();
-    if shape.len() != 2 || shape[1] != OBS_DIM {
-        return Err(invalid("obs", format!("expected shape (N, {OBS_DIM}), got {shape:?}")));
+    let shape = actions.shape();
+    if shape.len() != 2 || shape[1] != ACT_DIM {
+        return Err(invalid("actions", format!("expected shape (N, {ACT_DIM}), got {shape:?}")));
     }
-    let o = obs.as_slice().map_err(|e| invalid("obs", e))?;
-    let n = shape[0];
-    let mut out = vec![0f32; n * ACT_DIM];
-    py.detach(|| {
-        guard(|| {
-            core_expert(&c, &g, o, &mut out);
-            Ok(())
-        })
-    })?;
-    Ok(Array2::from_shape_vec((n, ACT_DIM), out).expect("shape").into_pyarray(py))
+    let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
+    let mut out = Vec::with_capacity(a.len());
+    for row in a.chunks_exact(ACT_DIM) {
+        let mut r: [f32; ACT_DIM] = row.try_into().expect("chunk of ACT_DIM");
+        out.extend(rmp_core::env::action_to_input(&c, &mut r).to_array());
+    }
+    Ok(Array2::from_shape_vec((shape[0], ACT_DIM), out).expect("shape").into_pyarray(py))
+}
+
+/// Theorem 1 as a batch expert with its configuration and gains parsed and validated
+/// once (see `rmp_gym.experts.Theorem1Policy`).
+#[pyclass(name = "Theorem1Expert", module = "rmp_gym._rmp_gym", frozen)]
+pub struct Theorem1Expert {
+    config: rmp_core::env::EnvConfig,
+    gains: rmp_core::Gains,
+}
+
+#[pymethods]
+impl Theorem1Expert {
+    /// Parse and validate the configuration and gains (`None`: the configuration's gains).
+    #[new]
+    #[pyo3(signature = (config_json=None, gains_json=None))]
+    fn new(config_json: Option<&str>, gains_json: Option<&str>) -> PyResult<Self> {
+        let config = guard(|| convert::config(config_json))?;
+        let gains = match gains_json {
+            Some(_) => guard(|| convert::gains(gains_json))?,
+            None => config.gains,
+        };
+        Ok(Self { config, gains })
+    }
+
+    /// Actions (`N × 7` float32) for observations (`N × 32` float32).
+    fn actions<'py>(
+        &self,
+        py: Python<'py>,
+        obs: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let shape = obs.shape();
+        if shape.len() != 2 || shape[1] != OBS_DIM {
+            return Err(invalid("obs", format!("expected shape (N, {OBS_DIM}), got {shape:?}")));
+        }
+        let o = obs.as_slice().map_err(|e| invalid("obs", e))?;
+        let mut out = vec![0f32; shape[0] * ACT_DIM];
+        py.detach(|| {
+            guard(|| {
+                core_expert(&self.config, &self.gains, o, &mut out);
+                Ok(())
+            })
+        })?;
+        Ok(Array2::from_shape_vec((shape[0], ACT_DIM), out).expect("shape").into_pyarray(py))
+    }
 }

@@ -22,7 +22,8 @@ __all__ = [
     "defaults_json",
     "derivative",
     "energy",
-    "expert_actions",
+    "Theorem1Expert",
+    "actions_to_inputs",
     "jacobian",
     "lyapunov",
     "lyapunov_rate",
@@ -225,7 +226,17 @@ def closed_loop(
     """Theorem 1's closed loop, recorded: ``t``, ``states``, ``inputs``, ``lyapunov``,
     ``energy``."""
 
-def expert_actions(
-    obs: NDArray[np.float32], config_json: str | None = None, gains_json: str | None = None
-) -> NDArray[np.float32]:
-    """Theorem 1 on a batch of observations (``N × 32``), mapped into the action box."""
+def actions_to_inputs(
+    actions: NDArray[np.float32], config_json: str | None = None
+) -> NDArray[np.float64]:
+    """The physical inputs ``[f_L, τ_L, u_s]`` (``N × 7``) that clipped actions command."""
+
+@final
+class Theorem1Expert:
+    """Theorem 1 on observations, with its configuration and gains parsed once."""
+
+    def __new__(
+        cls, config_json: str | None = None, gains_json: str | None = None
+    ) -> Theorem1Expert: ...
+    def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Actions (``N × 7``) for observations (``N × 32``), mapped into the action box."""

@@ -53,8 +53,7 @@ class Theorem1Policy:
     def __init__(self, env: Any = None, gains: dict[str, Any] | None = None) -> None:
         self.config = _config_of(env)
         self.gains = make_gains(self.config["gains"], **(gains or {}))
-        self._config_json = dumps(self.config)
-        self._gains_json = dumps(self.gains)
+        self._expert = _rmp_gym.Theorem1Expert(dumps(self.config), dumps(self.gains))
 
     def predict(
         self,
@@ -77,8 +76,15 @@ class Theorem1Policy:
             raise ValueError("observation: contains a non-finite value")
         single = obs.ndim == 1
         batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
-        actions = _rmp_gym.expert_actions(batch, self._config_json, self._gains_json)
+        actions = self._expert.actions(batch)
         return (actions[0] if single else actions), state
 
     def __call__(self, observation: NDArray[np.floating]) -> NDArray[np.float32]:
         return self.predict(observation)[0]
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"config": self.config, "gains": self.gains}
+
+    def __setstate__(self, d: dict[str, Any]) -> None:
+        self.config, self.gains = d["config"], d["gains"]
+        self._expert = _rmp_gym.Theorem1Expert(dumps(self.config), dumps(self.gains))
