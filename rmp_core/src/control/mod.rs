@@ -4,4 +4,4 @@ mod gains;
 mod theorem1;
 
 pub use gains::{Gains, Phi, Targets};
-pub use theorem1::{lyapunov, lyapunov_leg, lyapunov_pma, lyapunov_rate, theorem1};
+pub use theorem1::{lyapunov, lyapunov_leg, lyapunov_pma, lyapunov_rate, lyapunov_shaping, theorem1};

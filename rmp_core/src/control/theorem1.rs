@@ -99,7 +99,30 @@ pub fn lyapunov_pma(params: &Params, gains: &Gains, targets: &Targets, state: &S
 /// assert!(lyapunov(&p, &g, &t, &rmp_core::scenario::paper_initial_state()) > 0.0);
 /// ```
 pub fn lyapunov(params: &Params, gains: &Gains, targets: &Targets, state: &State) -> f64 {
-    lyapunov_leg(params, gains, targets, state) + lyapunov_pma(params, gains, targets, state)
+    crate::model::kinetic_energy(params, state) + lyapunov_shaping(gains, targets, state)
+}
+
+/// The part of `V` beyond the kinetic energy: the kinetic terms of `V_L` (32) and `V_P`
+/// (34) add up to exactly `T` of the Lagrangian (8), so
+/// `V = T + ½ k (ρ − ρ_e)² + Φ(trace(A − A Q_L)) + ½ zᵀ P z`.
+///
+/// # Example
+/// ```
+/// use rmp_core::control::{lyapunov_leg, lyapunov_pma, lyapunov_shaping};
+/// use rmp_core::{Gains, Params, Targets, model::kinetic_energy};
+/// let (p, g, t) = (Params::default(), Gains::default(), Targets::default());
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// x.omega_l.x = 0.3;
+/// x.s_dot.y = 0.1;
+/// let v = lyapunov_leg(&p, &g, &t, &x) + lyapunov_pma(&p, &g, &t, &x);
+/// assert!((v - kinetic_energy(&p, &x) - lyapunov_shaping(&g, &t, &x)).abs() < 1e-14);
+/// ```
+#[inline]
+pub fn lyapunov_shaping(gains: &Gains, targets: &Targets, state: &State) -> f64 {
+    let (x, _) = attitude_error(gains, targets, state);
+    let dr = state.rho - targets.rho_e;
+    let z = state.s - targets.s_e;
+    0.5 * gains.k * dr * dr + gains.phi.value(x) + 0.5 * z.dot(&(gains.p * z))
 }
 
 /// The rate of `V` along the closed loop that eq. (39) predicts:

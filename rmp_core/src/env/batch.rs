@@ -7,14 +7,14 @@
 //! into batches and the thread count. A step writes into buffers allocated at
 //! construction: it allocates nothing on one thread.
 
-use crate::control::lyapunov;
+use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
 use crate::env::action::action_to_input;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
 use crate::env::reward::{Termination, reward_at, success_at, termination};
-use crate::env::start::{apply_push, episode_params, sample_push, sample_start};
+use crate::env::start::{apply_push, episode_scales, sample_push, sample_start, scaled_params};
 use crate::error::{Result, RmpError};
-use crate::model::{Input, Params, State, energy};
+use crate::model::{Input, Params, State, kinetic_energy, potential_energy};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -98,16 +98,9 @@ struct Slot {
 }
 
 impl Slot {
+    #[inline]
     fn params(&self, nominal: &Params) -> Params {
-        if self.scales == [1.0; 4] {
-            return *nominal;
-        }
-        let mut p = *nominal;
-        p.m_l *= self.scales[0];
-        p.m_p *= self.scales[1];
-        p.j_l0 *= self.scales[2];
-        p.j_p0 *= self.scales[3];
-        p
+        scaled_params(nominal, &self.scales)
     }
 }
 
@@ -141,10 +134,11 @@ fn info_of(config: &EnvConfig, params: &Params, x: &State, reason: Termination) 
 
 /// [`info_of`] with the tilt (radians) already computed.
 fn info_at(config: &EnvConfig, params: &Params, x: &State, tilt: f64, reason: Termination) -> StepInfo {
+    let kinetic = kinetic_energy(params, x); // shared by V and E
     StepInfo {
         tilt_deg: tilt.to_degrees(),
-        lyapunov: lyapunov(params, &config.gains, &config.targets, x),
-        energy: energy(params, x),
+        lyapunov: kinetic + lyapunov_shaping(&config.gains, &config.targets, x),
+        energy: kinetic + potential_energy(params, x),
         is_success: reason == Termination::None && success_at(config, x, tilt),
         reason,
     }
@@ -167,11 +161,9 @@ fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>, out: &mut 
     if let Some(s) = seed {
         slot.rng = ChaCha8Rng::seed_from_u64(s);
     }
-    let p = episode_params(config, &mut slot.rng);
-    let n = &config.params;
-    slot.scales =
-        [p.m_l / n.m_l, p.m_p / n.m_p, p.j_l0[(0, 0)] / n.j_l0[(0, 0)], p.j_p0[(0, 0)] / n.j_p0[(0, 0)]];
+    slot.scales = episode_scales(config, &mut slot.rng);
     slot.state = sample_start(config, &mut slot.rng);
+    let p = slot.params(&config.params);
     start_episode(config, slot, &p, out);
 }
 

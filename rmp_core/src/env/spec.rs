@@ -23,8 +23,8 @@ pub struct ActionLimits {
 
 impl Default for ActionLimits {
     /// `f_L ∈ [0, 55] N` (midpoint 27.5 N ≈ m g = 27.49 N), `|τ_L,i| ≤ 15 N·m`,
-    /// `|u_s,i| ≤ 2 N`: Theorem 1 with the paper's gains stays unsaturated on
-    /// nearly all of the default start distribution (README: "Actuator limits").
+    /// `|u_s,i| ≤ 2 N`: Theorem 1 with the paper's gains never saturated on 1000 seeded
+    /// default starts (`examples/expert_rollout`; README, "RMPBalance-v0").
     fn default() -> Self {
         Self { f_l: [0.0, 55.0], tau_l: Vector3::repeat(15.0), u_s: Vector3::repeat(2.0) }
     }
@@ -92,7 +92,7 @@ pub struct Pushes {
     pub impulse: [f64; 2],
 }
 
-/// Weights of the reward terms (README: "Rewards"); they must sum to at most 1 so that
+/// Weights of the reward terms (README, "RMPBalance-v0"); they must sum to at most 1 so that
 /// the reward lies in `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -32,16 +32,34 @@ fn random_rotation(rng: &mut ChaCha8Rng) -> Matrix3<f64> {
     *UnitQuaternion::from_quaternion(q).to_rotation_matrix().matrix()
 }
 
-/// The parameters of one episode: nominal, or randomised per [`crate::env::DomainRandomization`].
-pub fn episode_params(config: &EnvConfig, rng: &mut ChaCha8Rng) -> Params {
+/// The scale factors of one episode's `(m_L, m_p, J_L0, J_P0)`: all 1 (nominal), or
+/// each `1 + U(−frac, frac)` per [`crate::env::DomainRandomization`].
+pub fn episode_scales(config: &EnvConfig, rng: &mut ChaCha8Rng) -> [f64; 4] {
     let dr = &config.randomization;
-    let mut p = config.params;
     if dr.mass_frac > 0.0 || dr.inertia_frac > 0.0 {
-        p.m_l *= 1.0 + sym(rng, dr.mass_frac);
-        p.m_p *= 1.0 + sym(rng, dr.mass_frac);
-        p.j_l0 *= 1.0 + sym(rng, dr.inertia_frac);
-        p.j_p0 *= 1.0 + sym(rng, dr.inertia_frac);
+        [
+            1.0 + sym(rng, dr.mass_frac),
+            1.0 + sym(rng, dr.mass_frac),
+            1.0 + sym(rng, dr.inertia_frac),
+            1.0 + sym(rng, dr.inertia_frac),
+        ]
+    } else {
+        [1.0; 4]
     }
+}
+
+/// The parameters of an episode with [`episode_scales`] `scales`: the one place where
+/// randomised parameters are built, for the reset and for every step alike.
+#[inline]
+pub fn scaled_params(nominal: &Params, scales: &[f64; 4]) -> Params {
+    if *scales == [1.0; 4] {
+        return *nominal;
+    }
+    let mut p = *nominal;
+    p.m_l *= scales[0];
+    p.m_p *= scales[1];
+    p.j_l0 *= scales[2];
+    p.j_p0 *= scales[3];
     p
 }
 
