@@ -62,9 +62,13 @@ def test_evaluate_ppo(trained: tuple[PPO, VecNormalize]) -> None:
         norm_reward=False,
     )
     eval_env.obs_rms = venv.obs_rms.copy()
-    mean, std = evaluate_policy(model, eval_env, n_eval_episodes=4, warn=True)
-    assert np.isfinite(mean) and np.isfinite(std)
-    assert 0.0 <= mean <= 100.0  # rewards lie in [0, 1]
+    rewards, lengths = evaluate_policy(
+        model, eval_env, n_eval_episodes=4, warn=True, return_episode_rewards=True
+    )
+    assert len(rewards) == len(lengths) == 4
+    # Episodes end at the 100-step limit at the latest, and each step's reward is in [0, 1].
+    assert all(1 <= n <= 100 for n in lengths), lengths
+    assert all(0.0 <= r <= n for r, n in zip(rewards, lengths, strict=True)), rewards
 
 
 def test_evaluate_expert() -> None:

@@ -73,6 +73,11 @@ fn energy_drift_is_at_least_fourth_order() {
     for (h, d) in steps.iter().zip(&drifts) {
         println!("h = {:.0} ms: relative drift {d:.3e}", h * 1e3);
     }
+    // A fourth-order method's energy error per unit time is O(h⁴) or smaller (here the
+    // h⁴ part averages out over the swing and the drift falls like h⁵: ratio ≈ 32).
+    // Below 10 (order < 3.3) the method would not be fourth order, or round-off would
+    // dominate (ratio → 1); above 40 (order > 5.3) the coarse step would lie outside the
+    // asymptotic regime, where ratios are not meaningful.
     for w in drifts.windows(2) {
         let ratio = w[0] / w[1];
         println!("ratio per halving: {ratio:.2} (observed order {:.2})", ratio.log2());
