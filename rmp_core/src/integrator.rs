@@ -7,8 +7,12 @@
 //! * [`Integrator::Rk4`]: classical RK4 on the nine entries of each rotation matrix,
 //!   the non-geometric comparison: its rotations drift off SO(3) at `O(h⁴)` per unit time.
 
-use crate::math::{dexp_inv, hat, so3_exp};
-use crate::model::{Derivative, Input, Model, Params, State, derivative};
+use crate::lanes::Real;
+use crate::math::{dexp_inv_of, hat, so3_exp_of};
+use crate::model::{
+    Derivative, DerivativeOf, Inertial, Input, InputOf, Model, Params, State, StateOf, derivative,
+    derivative_of,
+};
 use nalgebra::{SVector, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -24,15 +28,15 @@ pub enum Integrator {
 }
 
 /// A tangent increment in local coordinates: `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`.
-pub(crate) type Tangent = SVector<f64, 20>;
+pub(crate) type Tangent<T = f64> = SVector<T, 20>;
 
 #[inline]
-fn v3(t: &Tangent, i: usize) -> Vector3<f64> {
+fn v3<T: Real>(t: &Tangent<T>, i: usize) -> Vector3<T> {
     Vector3::new(t[i], t[i + 1], t[i + 2])
 }
 
 #[inline]
-fn put3(t: &mut Tangent, i: usize, v: &Vector3<f64>) {
+fn put3<T: Real>(t: &mut Tangent<T>, i: usize, v: &Vector3<T>) {
     t[i] = v.x;
     t[i + 1] = v.y;
     t[i + 2] = v.z;
@@ -41,14 +45,14 @@ fn put3(t: &mut Tangent, i: usize, v: &Vector3<f64>) {
 /// The Lie-algebra rate of a stage: rotation rates corrected by `dexp⁻¹` at the
 /// stage's offset `Θ` (zero for the first stage).
 #[inline]
-pub(crate) fn stage_rate(d: &Derivative, offset: &Tangent, first: bool) -> Tangent {
+pub(crate) fn stage_rate<T: Real>(d: &DerivativeOf<T>, offset: &Tangent<T>, first: bool) -> Tangent<T> {
     let mut k = Tangent::zeros();
     k[0] = d.rho_dot;
     k[1] = d.rho_ddot;
     let (th_l, th_pl) = if first {
         (d.omega_l, d.omega_pl)
     } else {
-        (dexp_inv(&v3(offset, 2), &d.omega_l), dexp_inv(&v3(offset, 8), &d.omega_pl))
+        (dexp_inv_of(&v3(offset, 2), &d.omega_l), dexp_inv_of(&v3(offset, 8), &d.omega_pl))
     };
     put3(&mut k, 2, &th_l);
     put3(&mut k, 5, &d.omega_l_dot);
@@ -61,13 +65,13 @@ pub(crate) fn stage_rate(d: &Derivative, offset: &Tangent, first: bool) -> Tange
 
 /// `y ⊕ Θ`: rotations by the exponential, everything else by addition.
 #[inline]
-pub(crate) fn retract(y: &State, t: &Tangent) -> State {
-    State {
+pub(crate) fn retract<T: Real>(y: &StateOf<T>, t: &Tangent<T>) -> StateOf<T> {
+    StateOf {
         rho: y.rho + t[0],
         rho_dot: y.rho_dot + t[1],
-        r_l: y.r_l * so3_exp(&v3(t, 2)),
+        r_l: y.r_l * so3_exp_of(&v3(t, 2)),
         omega_l: y.omega_l + v3(t, 5),
-        r_pl: y.r_pl * so3_exp(&v3(t, 8)),
+        r_pl: y.r_pl * so3_exp_of(&v3(t, 8)),
         omega_pl: y.omega_pl + v3(t, 11),
         s: y.s + v3(t, 14),
         s_dot: y.s_dot + v3(t, 17),
@@ -92,18 +96,36 @@ pub fn rkmk4_step<F>(params: &Params, model: Model, y: &State, t: f64, h: f64, i
 where
     F: FnMut(f64, &State) -> Input,
 {
-    let d1 = derivative(params, model, y, &input(t, y));
+    rkmk4_step_of(&params.inertial(), model, y, t, h, input)
+}
+
+/// [`rkmk4_step`] over any scalar: `T = Lanes<L>` steps `L` envs at once, each lane
+/// bit for bit as [`rkmk4_step`] would (see [`crate::lanes`]).
+#[inline]
+pub fn rkmk4_step_of<T: Real, F>(
+    params: &Inertial<T>,
+    model: Model,
+    y: &StateOf<T>,
+    t: f64,
+    h: f64,
+    input: &mut F,
+) -> StateOf<T>
+where
+    F: FnMut(f64, &StateOf<T>) -> InputOf<T>,
+{
+    let k = |x: f64| T::splat(x);
+    let d1 = derivative_of(params, model, y, &input(t, y));
     let k1 = stage_rate(&d1, &Tangent::zeros(), true);
-    let o2 = k1 * (0.5 * h);
+    let o2 = k1 * k(0.5 * h);
     let y2 = retract(y, &o2);
-    let k2 = stage_rate(&derivative(params, model, &y2, &input(t + 0.5 * h, &y2)), &o2, false);
-    let o3 = k2 * (0.5 * h);
+    let k2 = stage_rate(&derivative_of(params, model, &y2, &input(t + 0.5 * h, &y2)), &o2, false);
+    let o3 = k2 * k(0.5 * h);
     let y3 = retract(y, &o3);
-    let k3 = stage_rate(&derivative(params, model, &y3, &input(t + 0.5 * h, &y3)), &o3, false);
-    let o4 = k3 * h;
+    let k3 = stage_rate(&derivative_of(params, model, &y3, &input(t + 0.5 * h, &y3)), &o3, false);
+    let o4 = k3 * k(h);
     let y4 = retract(y, &o4);
-    let k4 = stage_rate(&derivative(params, model, &y4, &input(t + h, &y4)), &o4, false);
-    retract(y, &((k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)))
+    let k4 = stage_rate(&derivative_of(params, model, &y4, &input(t + h, &y4)), &o4, false);
+    retract(y, &((k1 + (k2 + k3) * k(2.0) + k4) * k(h / 6.0)))
 }
 
 /// The state as a flat vector, rotations by their nine entries (column-major).

@@ -19,6 +19,7 @@ pub mod control;
 pub mod env;
 pub mod error;
 pub mod integrator;
+pub mod lanes;
 pub mod math;
 pub mod model;
 pub mod scenario;

@@ -4,6 +4,7 @@
 //! Conventions follow the paper: `Ω^×` is the cross-product matrix (`Ω^× v = Ω × v`),
 //! and body-frame kinematics read `Ṙ = R Ω^×` (eqs. 1, 2).
 
+use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 
 /// Tolerance for [`is_rotation`] used to validate user-supplied rotations:
@@ -13,6 +14,14 @@ pub const ROTATION_TOL: f64 = 1e-6;
 /// Below this `|θ|²` the exponential map and `dexp⁻¹` use Taylor series that are exact
 /// to round-off, avoiding trigonometric functions in the integrator's hot path.
 const SERIES_T2: f64 = 1e-2;
+
+/// Whether `|θ|² = t2` takes the trigonometric formulas: not below [`SERIES_T2`], NaN
+/// included (as the `else` of `if t2 < SERIES_T2`).
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must count as past the series
+fn past_series(t2: f64) -> bool {
+    !(t2 < SERIES_T2)
+}
 
 /// The hat map `v ↦ v^×`, with `v^× w = v × w`.
 ///
@@ -58,22 +67,28 @@ pub fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
 /// ```
 #[inline]
 pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
-    let t2 = theta.norm_squared();
-    let (a, b) = if t2 < SERIES_T2 {
-        // sin t / t and (1 − cos t)/t² by their Taylor series through t⁸: for t² < 0.01 the
-        // first omitted terms, t¹⁰/11! and t¹⁰/12!, are below 3e-18, under round-off.
-        // Every integrator step of the env (|θ| = h |Ω| < 0.1) takes this branch.
-        (
-            1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0))),
-            0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0)))),
-        )
-    } else {
-        let t = t2.sqrt();
-        (t.sin() / t, (1.0 - t.cos()) / t2)
-    };
+    so3_exp_of(theta)
+}
+
+/// [`so3_exp`] for any [`Real`]: lanes with `|θ|² ≥ SERIES_T2` (or NaN) take the
+/// trigonometric formula one by one, in `f64`.
+#[inline]
+pub(crate) fn so3_exp_of<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
+    let t2 = theta.dot(theta);
+    let c = |x: f64| T::splat(x);
+    let one = T::one();
+    // sin t / t and (1 − cos t)/t² by their Taylor series through t⁸: for t² < 0.01 the
+    // first omitted terms, t¹⁰/11! and t¹⁰/12!, are below 3e-18, under round-off.
+    // Every integrator step of the env (|θ| = h |Ω| < 0.1) takes this branch.
+    let mut a = one - t2 / c(6.0) * (one - t2 / c(20.0) * (one - t2 / c(42.0) * (one - t2 / c(72.0))));
+    let mut b =
+        c(0.5) * (one - t2 / c(12.0) * (one - t2 / c(30.0) * (one - t2 / c(56.0) * (one - t2 / c(90.0)))));
+    if T::any_lane(t2, past_series) {
+        so3_exp_trig(t2, &mut a, &mut b);
+    }
     // exp(θ^×) = I + a θ^× + b (θ^×)², with (θ^×)² = θθᵀ − |θ|² I.
     let (x, y, z) = (theta.x, theta.y, theta.z);
-    let d = 1.0 - b * t2;
+    let d = one - b * t2;
     Matrix3::new(
         d + b * x * x,
         b * x * y - a * z,
@@ -85,6 +100,20 @@ pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
         b * y * z + a * x,
         d + b * z * z,
     )
+}
+
+/// The coefficients of [`so3_exp_of`] for the lanes past the series.
+#[cold]
+#[inline(never)]
+fn so3_exp_trig<T: Real>(t2: T, a: &mut T, b: &mut T) {
+    for i in 0..T::LANES {
+        let t2 = t2.lane(i);
+        if past_series(t2) {
+            let t = t2.sqrt();
+            a.set_lane(i, t.sin() / t);
+            b.set_lane(i, (1.0 - t.cos()) / t2);
+        }
+    }
 }
 
 /// Inverse of the right-trivialised differential of `exp`: if `R(t) = R₀ exp(θ(t)^×)`
@@ -104,17 +133,36 @@ pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
 /// ```
 #[inline]
 pub fn dexp_inv(theta: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
-    let t2 = theta.norm_squared();
-    let c = if t2 < SERIES_T2 {
-        // Taylor series through t⁶; the first omitted term t⁸/47 900 160 is below 3e-16
-        // relative to 1/12 for t² < 0.01, and c multiplies a term O(t²) smaller than Ω.
-        1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 / 1209600.0))
-    } else {
-        let t = t2.sqrt();
-        1.0 / t2 - (1.0 + t.cos()) / (2.0 * t * t.sin())
-    };
+    dexp_inv_of(theta, omega)
+}
+
+/// [`dexp_inv`] for any [`Real`]: lanes with `|θ|² ≥ SERIES_T2` (or NaN) take the
+/// trigonometric formula one by one, in `f64`.
+#[inline]
+pub(crate) fn dexp_inv_of<T: Real>(theta: &Vector3<T>, omega: &Vector3<T>) -> Vector3<T> {
+    let t2 = theta.dot(theta);
+    let k = |x: f64| T::splat(x);
+    // Taylor series through t⁶; the first omitted term t⁸/47 900 160 is below 3e-16
+    // relative to 1/12 for t² < 0.01, and c multiplies a term O(t²) smaller than Ω.
+    let mut c = k(1.0 / 12.0) + t2 * (k(1.0 / 720.0) + t2 * (k(1.0 / 30240.0) + t2 / k(1209600.0)));
+    if T::any_lane(t2, past_series) {
+        dexp_inv_trig(t2, &mut c);
+    }
     let tw = theta.cross(omega);
-    omega + tw * 0.5 + theta.cross(&tw) * c
+    omega + tw * k(0.5) + theta.cross(&tw) * c
+}
+
+/// The coefficient of [`dexp_inv_of`] for the lanes past the series.
+#[cold]
+#[inline(never)]
+fn dexp_inv_trig<T: Real>(t2: T, c: &mut T) {
+    for i in 0..T::LANES {
+        let t2 = t2.lane(i);
+        if past_series(t2) {
+            let t = t2.sqrt();
+            c.set_lane(i, 1.0 / t2 - (1.0 + t.cos()) / (2.0 * t * t.sin()));
+        }
+    }
 }
 
 /// Frobenius norm of `RᵀR − I`: zero exactly on the orthogonal group.

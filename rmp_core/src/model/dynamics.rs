@@ -2,7 +2,8 @@
 //! proof masses of Corollary 1 (eqs. 24–27) and the two-DOF (Cardan) ankle of the
 //! Remark after Proposition 1.
 
-use crate::model::{Input, Params, State};
+use crate::lanes::Real;
+use crate::model::{Inertial, Input, InputOf, Params, State, StateOf};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -29,31 +30,34 @@ pub enum Model {
 }
 
 /// Time derivative of a [`State`], split as the integrators need it.
+pub type Derivative = DerivativeOf<f64>;
+
+/// [`Derivative`] over any scalar (see [`StateOf`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Derivative {
+pub struct DerivativeOf<T: Real> {
     /// `ρ̇`.
-    pub rho_dot: f64,
+    pub rho_dot: T,
     /// `ρ̈` (eq. 9).
-    pub rho_ddot: f64,
+    pub rho_ddot: T,
     /// The body rate that moves `R_L`: `Ṙ_L = R_L Ω_L^×` (eq. 1).
-    pub omega_l: Vector3<f64>,
+    pub omega_l: Vector3<T>,
     /// `Ω̇_L` (eq. 10).
-    pub omega_l_dot: Vector3<f64>,
+    pub omega_l_dot: Vector3<T>,
     /// The body rate that moves `R_PL`: `Ṙ_PL = R_PL Ω_PL^×` (eq. 2).
-    pub omega_pl: Vector3<f64>,
+    pub omega_pl: Vector3<T>,
     /// `Ω̇_PL`, from eq. (11) by differentiating eq. (4) (NOTES.md, erratum 3).
-    pub omega_pl_dot: Vector3<f64>,
+    pub omega_pl_dot: Vector3<T>,
     /// `ṡ`.
-    pub s_dot: Vector3<f64>,
+    pub s_dot: Vector3<T>,
     /// `s̈` (eq. 12, an acceleration equation: NOTES.md, erratum 1).
-    pub s_ddot: Vector3<f64>,
+    pub s_ddot: Vector3<T>,
     /// Constraint torque of the two-DOF ankle, in {L} (zero for the other models).
-    pub constraint_torque: Vector3<f64>,
+    pub constraint_torque: Vector3<T>,
 }
 
 /// Solve `m x = b` for a symmetric positive-definite 3×3 `m` by its adjugate.
 #[inline]
-pub(crate) fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+pub(crate) fn solve_spd3<T: Real>(m: &Matrix3<T>, b: &Vector3<T>) -> Vector3<T> {
     let (a, bb, c) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
     let (d, e, f) = (m[(1, 1)], m[(1, 2)], m[(2, 2)]);
     let c00 = d * f - e * e;
@@ -62,7 +66,7 @@ pub(crate) fn solve_spd3(m: &Matrix3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
     let c11 = a * f - c * c;
     let c12 = bb * c - a * e;
     let c22 = a * d - bb * bb;
-    let inv_det = 1.0 / (a * c00 + bb * c01 + c * c02);
+    let inv_det = T::one() / (a * c00 + bb * c01 + c * c02);
     Vector3::new(
         (c00 * b.x + c01 * b.y + c02 * b.z) * inv_det,
         (c01 * b.x + c11 * b.y + c12 * b.z) * inv_det,
@@ -131,10 +135,25 @@ pub fn cardan_attitude(alpha: f64, beta: f64) -> Matrix3<f64> {
 /// ```
 #[inline]
 pub fn derivative(params: &Params, model: Model, state: &State, input: &Input) -> Derivative {
+    derivative_of(&params.inertial(), model, state, input)
+}
+
+/// [`derivative`] over any scalar: `T = Lanes<L>` evaluates `L` envs at once, each lane
+/// bit for bit as [`derivative`] would (see [`crate::lanes`]).
+#[inline]
+pub fn derivative_of<T: Real>(
+    params: &Inertial<T>,
+    model: Model,
+    state: &StateOf<T>,
+    input: &InputOf<T>,
+) -> DerivativeOf<T> {
+    let k = |x: f64| T::splat(x);
+    let zero = T::zero();
     let m = params.total_mass();
     let (rho, rho_dot) = (state.rho, state.rho_dot);
     let w = state.omega_l;
-    let gamma = state.gamma_l();
+    // Γ_L = R_Lᵀ e3, the third row of R_L.
+    let gamma = Vector3::new(state.r_l[(2, 0)], state.r_l[(2, 1)], state.r_l[(2, 2)]);
     let s_dot = match model {
         Model::FixedMasses => Vector3::zeros(),
         _ => state.s_dot,
@@ -148,19 +167,20 @@ pub fn derivative(params: &Params, model: Model, state: &State, input: &Input) -
 
     // Eq. (10): J_L Ω̇_L = J_L Ω_L × Ω_L + 2 m ρ ρ̇ (e3^×)² Ω_L + m g ρ e3 × Γ_L − R_PL τ_D + τ_L.
     let j_l = params.j_l(rho);
-    let two_m_rho_rhodot = 2.0 * m * rho * rho_dot;
+    let two_m_rho_rhodot = k(2.0) * m * rho * rho_dot;
     let mgr = m * params.g * rho;
-    let leg_rhs_no_tau = (j_l * w).cross(&w) - Vector3::new(w.x, w.y, 0.0) * two_m_rho_rhodot
-        + Vector3::new(-gamma.y, gamma.x, 0.0) * mgr
+    let leg_rhs_no_tau = (j_l * w).cross(&w) - Vector3::new(w.x, w.y, zero) * two_m_rho_rhodot
+        + Vector3::new(-gamma.y, gamma.x, zero) * mgr
         - state.r_pl * tau_d;
 
     let (omega_l_dot, constraint_torque) = match model {
         Model::TwoDofAnkle => {
-            let beta = cardan_beta(&state.r_l);
-            let (sb, cb) = beta.sin_cos();
-            let c = Vector3::new(cb, 0.0, sb);
-            let n = Vector3::new(-sb, 0.0, cb);
-            let tau_cmd = c * input.tau_l.dot(&c) + Vector3::new(0.0, input.tau_l.y, 0.0);
+            // β as in cardan_beta, lane by lane.
+            let beta = state.r_l[(0, 2)].zip_map(state.r_l[(0, 0)], f64::atan2);
+            let (sb, cb) = (beta.map(f64::sin), beta.map(f64::cos));
+            let c = Vector3::new(cb, zero, sb);
+            let n = Vector3::new(-sb, zero, cb);
+            let tau_cmd = c * input.tau_l.dot(&c) + Vector3::new(zero, input.tau_l.y, zero);
             let free = solve_spd3(&j_l, &(leg_rhs_no_tau + tau_cmd));
             let y = solve_spd3(&j_l, &n);
             // Keep d/dt (nᵀ Ω_L) = 0: nᵀ Ω̇_L = −Ω_Lᵀ ṅ = β̇ (cᵀ Ω_L) = β̇ α̇.
@@ -177,7 +197,7 @@ pub fn derivative(params: &Params, model: Model, state: &State, input: &Input) -
     let r_pl_t_w = state.r_pl.tr_mul(&w);
     let omega_p = state.omega_pl + r_pl_t_w;
     let j_p = params.j_p(&s);
-    let ss = s.component_mul(&s_dot) * (4.0 * params.m_p);
+    let ss = s.component_mul(&s_dot) * (k(4.0) * params.m_p);
     let n_omega_p =
         Vector3::new((ss.y + ss.z) * omega_p.x, (ss.x + ss.z) * omega_p.y, (ss.x + ss.y) * omega_p.z);
     let omega_p_dot = solve_spd3(&j_p, &((j_p * omega_p).cross(&omega_p) - n_omega_p + tau_d));
@@ -192,11 +212,11 @@ pub fn derivative(params: &Params, model: Model, state: &State, input: &Input) -
         _ => {
             let o2 = omega_p.component_mul(&omega_p);
             Vector3::new(s.x * (o2.y + o2.z), s.y * (o2.z + o2.x), s.z * (o2.x + o2.y))
-                + input.u_s / (2.0 * params.m_p)
+                + input.u_s / (k(2.0) * params.m_p)
         }
     };
 
-    Derivative {
+    DerivativeOf {
         rho_dot,
         rho_ddot,
         omega_l: w,

@@ -6,7 +6,9 @@ mod params;
 mod state;
 
 pub(crate) use dynamics::solve_spd3;
-pub use dynamics::{Derivative, Model, cardan_angles, cardan_attitude, cardan_beta, derivative};
+pub use dynamics::{
+    Derivative, DerivativeOf, Model, cardan_angles, cardan_attitude, cardan_beta, derivative, derivative_of,
+};
 pub use energy::{energy, kinetic_energy, potential_energy, power};
-pub use params::Params;
-pub use state::{Input, State};
+pub use params::{Inertial, Params};
+pub use state::{Input, InputOf, State, StateOf};

@@ -2,6 +2,7 @@
 //! (a NAO-like robot) as defaults.
 
 use crate::error::{self, Result, RmpError};
+use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -70,7 +71,7 @@ impl Params {
     /// ```
     #[inline]
     pub fn total_mass(&self) -> f64 {
-        6.0 * self.m_p + self.m_l
+        self.inertial().total_mass()
     }
 
     /// Leg inertia about the ankle, `J_L(ρ) = J_L0 − m ρ² (e3^×)²` (eq. 8), that is
@@ -85,11 +86,7 @@ impl Params {
     /// ```
     #[inline]
     pub fn j_l(&self, rho: f64) -> Matrix3<f64> {
-        let mr2 = self.total_mass() * rho * rho;
-        let mut j = self.j_l0;
-        j[(0, 0)] += mr2;
-        j[(1, 1)] += mr2;
-        j
+        self.inertial().j_l(rho)
     }
 
     /// PMA inertia `J_P(s) = J_P0 + K_P(s)`, `K_P = −2 m_p Σ s_i² (e_i^×)²
@@ -105,12 +102,13 @@ impl Params {
     /// ```
     #[inline]
     pub fn j_p(&self, s: &Vector3<f64>) -> Matrix3<f64> {
-        let q = s.component_mul(s) * (2.0 * self.m_p);
-        let mut j = self.j_p0;
-        j[(0, 0)] += q.y + q.z;
-        j[(1, 1)] += q.x + q.z;
-        j[(2, 2)] += q.x + q.y;
-        j
+        self.inertial().j_p(s)
+    }
+
+    /// The fields that the equations of motion read.
+    #[inline]
+    pub fn inertial(&self) -> Inertial<f64> {
+        Inertial { m_l: self.m_l, j_l0: self.j_l0, m_p: self.m_p, j_p0: self.j_p0, d: self.d, g: self.g }
     }
 
     /// Check every field: positive masses and `g`, symmetric positive-definite
@@ -150,5 +148,76 @@ impl Params {
             });
         }
         Ok(())
+    }
+}
+
+/// The parameters that the equations of motion read (masses, inertias, damping, `g`;
+/// not the limits), over any scalar: `T = f64` for one env, `T = Lanes<L>` for `L`
+/// envs with their own (domain-randomised) parameters. See [`Params`] for the fields.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertial<T: Real> {
+    /// `m_L`.
+    pub m_l: T,
+    /// `J_L0`.
+    pub j_l0: Matrix3<T>,
+    /// `m_p`.
+    pub m_p: T,
+    /// `J_P0`.
+    pub j_p0: Matrix3<T>,
+    /// `D`.
+    pub d: Matrix3<T>,
+    /// `g`.
+    pub g: T,
+}
+
+impl<T: Real> Inertial<T> {
+    /// Lane `i` of the result holds `params[i]` (`T::LANES` of them).
+    #[inline]
+    pub fn gather(params: &[Params]) -> Self {
+        debug_assert_eq!(params.len(), T::LANES);
+        #[inline(always)]
+        fn lanes<T: Real>(params: &[Params], get: impl Fn(&Params) -> f64) -> T {
+            let mut x = T::zero();
+            for (i, p) in params.iter().enumerate() {
+                x.set_lane(i, get(p));
+            }
+            x
+        }
+        Self {
+            m_l: lanes(params, |p| p.m_l),
+            j_l0: Matrix3::from_fn(|r, c| lanes(params, |p| p.j_l0[(r, c)])),
+            m_p: lanes(params, |p| p.m_p),
+            j_p0: Matrix3::from_fn(|r, c| lanes(params, |p| p.j_p0[(r, c)])),
+            d: Matrix3::from_fn(|r, c| lanes(params, |p| p.d[(r, c)])),
+            g: lanes(params, |p| p.g),
+        }
+    }
+
+    /// Total mass `m = 6 m_p + m_L` (Section 3.2.2).
+    #[inline]
+    pub fn total_mass(&self) -> T {
+        T::splat(6.0) * self.m_p + self.m_l
+    }
+
+    /// `J_L(ρ) = J_L0 + m ρ² diag(1, 1, 0)` (eq. 8); see [`Params::j_l`].
+    #[inline]
+    pub fn j_l(&self, rho: T) -> Matrix3<T> {
+        let mr2 = self.total_mass() * rho * rho;
+        let mut j = self.j_l0;
+        j[(0, 0)] += mr2;
+        j[(1, 1)] += mr2;
+        j
+    }
+
+    /// `J_P(s) = J_P0 + 2 m_p diag(s2² + s3², s1² + s3², s1² + s2²)` (eqs. 5, 8);
+    /// see [`Params::j_p`].
+    #[inline]
+    pub fn j_p(&self, s: &Vector3<T>) -> Matrix3<T> {
+        let q = s.component_mul(s) * (T::splat(2.0) * self.m_p);
+        let mut j = self.j_p0;
+        j[(0, 0)] += q.y + q.z;
+        j[(1, 1)] += q.x + q.z;
+        j[(2, 2)] += q.x + q.y;
+        j
     }
 }

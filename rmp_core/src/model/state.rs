@@ -4,31 +4,36 @@
 use crate::error::{self, Result};
 use crate::math::{self, ROTATION_TOL};
 use crate::model::Params;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Scalar, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// A point of the state space: 10 degrees of freedom and their rates (256 bytes).
+pub type State = StateOf<f64>;
+
+/// [`State`] over any scalar: `T = f64` is one env (the [`State`] everything uses),
+/// `T = Lanes<L>` is `L` envs stepped together by the batch.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct State {
+#[serde(bound(serialize = "T: Scalar + Serialize", deserialize = "T: Scalar + Deserialize<'de>"))]
+pub struct StateOf<T: Scalar> {
     /// Leg length `ρ` (m).
-    pub rho: f64,
+    pub rho: T,
     /// Leg extension rate `ρ̇` (m/s).
-    pub rho_dot: f64,
+    pub rho_dot: T,
     /// Leg attitude `R_L`: {L} → {I}.
     #[serde(with = "crate::serde_mat")]
-    pub r_l: Matrix3<f64>,
+    pub r_l: Matrix3<T>,
     /// Leg angular velocity `Ω_L`, in {L} (rad/s).
-    pub omega_l: Vector3<f64>,
+    pub omega_l: Vector3<T>,
     /// PMA attitude relative to the leg `R_PL`: {P} → {L}.
     #[serde(with = "crate::serde_mat")]
-    pub r_pl: Matrix3<f64>,
+    pub r_pl: Matrix3<T>,
     /// PMA angular velocity relative to the leg `Ω_PL`, in {P} (rad/s).
-    pub omega_pl: Vector3<f64>,
+    pub omega_pl: Vector3<T>,
     /// Proof-mass positions `s`, in {P} (m).
-    pub s: Vector3<f64>,
+    pub s: Vector3<T>,
     /// Proof-mass velocities `ṡ` (m/s).
-    pub s_dot: Vector3<f64>,
+    pub s_dot: Vector3<T>,
 }
 
 impl State {
@@ -205,14 +210,17 @@ impl State {
 }
 
 /// The inputs of Proposition 1.
+pub type Input = InputOf<f64>;
+
+/// [`Input`] over any scalar (see [`StateOf`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct Input {
+pub struct InputOf<T: Scalar> {
     /// Leg force `f_L` along the leg (N).
-    pub f_l: f64,
+    pub f_l: T,
     /// Ankle torque `τ_L`, in {L} (N·m).
-    pub tau_l: Vector3<f64>,
+    pub tau_l: Vector3<T>,
     /// Proof-mass forces `u_s`, in {P} (N).
-    pub u_s: Vector3<f64>,
+    pub u_s: Vector3<T>,
 }
 
 impl Input {
