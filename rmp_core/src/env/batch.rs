@@ -14,7 +14,10 @@ use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
 use crate::env::reward::{Termination, reward_at, success_at, termination};
 use crate::env::start::{apply_push, episode_params, sample_push, sample_start};
 use crate::error::{Result, RmpError};
-use crate::model::{Input, Params, State, energy};
+use crate::integrator::{Integrator, rkmk4_step_of};
+use crate::lanes::Lanes;
+use crate::model::{Inertial, Input, InputOf, Params, State, StateOf, energy};
+use nalgebra::{Matrix3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -186,46 +189,64 @@ fn start_episode(config: &EnvConfig, slot: &mut Slot, p: &Params, out: &mut EnvO
     out.info = info_of(config, p, &slot.state, Termination::None);
 }
 
-/// One control step of one env: push, integrate under the held input, check the end.
+/// The first part of a control step of one env: the input, and the push.
+struct Begun {
+    params: Params,
+    action: [f32; ACT_DIM],
+    input: Input,
+    x: State,
+}
+
 #[inline]
-fn advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
+fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32]) -> Begun {
     let p = slot.params(&config.params);
     let mut a = [0f32; ACT_DIM];
     a.copy_from_slice(action);
     let u: Input = action_to_input(config, &mut a);
-    let prev = slot.state;
-    let mut x = prev;
+    let mut x = slot.state;
     if let Some(j) = sample_push(config, &mut slot.rng) {
         apply_push(&p, config.model, &mut x, &j);
     }
+    Begun { params: p, action: a, input: u, x }
+}
+
+/// The substeps under the held input, one env.
+#[inline]
+fn integrate(config: &EnvConfig, b: &Begun) -> State {
     let h = config.h();
-    let mut hold = |_: f64, _: &State| u;
+    let mut x = b.x;
+    let mut hold = |_: f64, _: &State| b.input;
     for k in 0..config.substeps {
-        x = config.integrator.step(&p, config.model, &x, k as f64 * h, h, &mut hold);
+        x = config.integrator.step(&b.params, config.model, &x, k as f64 * h, h, &mut hold);
     }
-    let reason = termination(&p, &x);
+    x
+}
+
+/// The last part of a control step of one env, on the integrated state `x` (`slot.state`
+/// is still the state before the step): check the end, reward, observe.
+#[inline]
+fn finish_advance(config: &EnvConfig, slot: &mut Slot, b: &Begun, mut x: State, out: &mut EnvOutput) {
+    let reason = termination(&b.params, &x);
     if reason == Termination::NonFinite {
-        x = prev; // never let NaN reach an observation
+        x = slot.state; // never let NaN reach an observation
     }
     slot.state = x;
     slot.steps += 1;
     let tilt = x.tilt(); // once, for the reward and the info
-    out.reward = if reason == Termination::NonFinite { 0.0 } else { reward_at(config, &x, tilt, &a) as f32 };
+    out.reward =
+        if reason == Termination::NonFinite { 0.0 } else { reward_at(config, &x, tilt, &b.action) as f32 };
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
     out.truncated = slot.steps >= config.max_episode_steps;
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
     observe(config, &x, &mut slot.rng, &mut out.obs);
-    out.info = info_at(config, &p, &x, tilt, reason);
+    out.info = info_at(config, &b.params, &x, tilt, reason);
 }
 
-fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
-    if mode == AutoresetMode::NextStep && slot.done {
-        reset_slot(config, slot, None, out);
-        return;
-    }
-    advance(config, slot, action, out);
+/// After the step: a same-step reset keeps the ended episode's last outputs apart.
+#[inline]
+fn end_step(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, out: &mut EnvOutput) {
     if mode == AutoresetMode::SameStep && slot.done {
         out.final_obs = out.obs;
         out.final_info = out.info;
@@ -235,6 +256,130 @@ fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[
         out.terminated = terminated;
         out.truncated = truncated;
         out.has_final = true;
+    }
+}
+
+fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
+    if mode == AutoresetMode::NextStep && slot.done {
+        reset_slot(config, slot, None, out);
+        return;
+    }
+    let b = begin_advance(config, slot, action);
+    let x = integrate(config, &b);
+    finish_advance(config, slot, &b, x, out);
+    end_step(config, mode, slot, out);
+}
+
+/// Envs integrated together by [`step_lanes`]: four `f64` lanes (two SSE2 or one
+/// AVX2 register per operation).
+const LANES: usize = 4;
+
+/// Whether [`step_lanes`] applies: the RKMK4 step is generic over the scalar (the
+/// classical RK4 comparison is not).
+fn lanes_apply(config: &EnvConfig) -> bool {
+    config.integrator == Integrator::Rkmk4
+}
+
+/// [`step_one`] for `LANES` consecutive envs, their substeps integrated together in
+/// [`Lanes`]: each lane reproduces the scalar [`integrate`] bit for bit (see
+/// [`crate::lanes`]), so the outputs are those of [`step_one`] on each env.
+fn step_lanes(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    debug_assert!(slots.len() == LANES && outs.len() == LANES && actions.len() == LANES * ACT_DIM);
+    let mut begun: [Option<Begun>; LANES] = std::array::from_fn(|_| None);
+    for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
+        if mode == AutoresetMode::NextStep && slot.done {
+            reset_slot(config, slot, None, out);
+        } else {
+            begun[i] = Some(begin_advance(config, slot, &actions[i * ACT_DIM..(i + 1) * ACT_DIM]));
+        }
+    }
+    // Envs that reset this step fill their lanes with a copy of an active env (discarded).
+    let Some(any) = begun.iter().flatten().next() else { return };
+    let lane = |i: usize| begun[i].as_ref().unwrap_or(any);
+    let params: [Params; LANES] = std::array::from_fn(|i| lane(i).params);
+    let p = Inertial::<Lanes<LANES>>::gather(&params);
+    let x0: [&State; LANES] = std::array::from_fn(|i| &lane(i).x);
+    let u: [&Input; LANES] = std::array::from_fn(|i| &lane(i).input);
+    let mut x = gather_state(&x0);
+    let u = gather_input(&u);
+    let h = config.h();
+    let mut hold = |_: f64, _: &StateOf<Lanes<LANES>>| u;
+    for k in 0..config.substeps {
+        x = rkmk4_step_of(&p, config.model, &x, k as f64 * h, h, &mut hold);
+    }
+    for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
+        if let Some(b) = &begun[i] {
+            finish_advance(config, slot, b, scatter_state(&x, i), out);
+            end_step(config, mode, slot, out);
+        }
+    }
+}
+
+#[inline]
+fn gather_state<const L: usize>(x: &[&State; L]) -> StateOf<Lanes<L>> {
+    let f = |get: &dyn Fn(&State) -> f64| Lanes::from_fn(|i| get(x[i]));
+    StateOf {
+        rho: f(&|s| s.rho),
+        rho_dot: f(&|s| s.rho_dot),
+        r_l: Matrix3::from_fn(|r, c| f(&|s| s.r_l[(r, c)])),
+        omega_l: Vector3::from_fn(|r, _| f(&|s| s.omega_l[r])),
+        r_pl: Matrix3::from_fn(|r, c| f(&|s| s.r_pl[(r, c)])),
+        omega_pl: Vector3::from_fn(|r, _| f(&|s| s.omega_pl[r])),
+        s: Vector3::from_fn(|r, _| f(&|s| s.s[r])),
+        s_dot: Vector3::from_fn(|r, _| f(&|s| s.s_dot[r])),
+    }
+}
+
+#[inline]
+fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
+    InputOf {
+        f_l: Lanes::from_fn(|i| u[i].f_l),
+        tau_l: Vector3::from_fn(|r, _| Lanes::from_fn(|i| u[i].tau_l[r])),
+        u_s: Vector3::from_fn(|r, _| Lanes::from_fn(|i| u[i].u_s[r])),
+    }
+}
+
+#[inline]
+fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
+    let v = |v: &Vector3<Lanes<L>>| v.map(|a| a.0[i]);
+    State {
+        rho: x.rho.0[i],
+        rho_dot: x.rho_dot.0[i],
+        r_l: x.r_l.map(|a| a.0[i]),
+        omega_l: v(&x.omega_l),
+        r_pl: x.r_pl.map(|a| a.0[i]),
+        omega_pl: v(&x.omega_pl),
+        s: v(&x.s),
+        s_dot: v(&x.s_dot),
+    }
+}
+
+/// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES`, the rest
+/// (fewer than `LANES`) one by one.
+fn step_run(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    let whole = if lanes_apply(config) { slots.len() / LANES * LANES } else { 0 };
+    let (ls, rs) = slots.split_at_mut(whole);
+    let (la, ra) = actions.split_at(whole * ACT_DIM);
+    let (lo, ro) = outs.split_at_mut(whole);
+    for ((s, a), o) in
+        ls.chunks_exact_mut(LANES).zip(la.chunks_exact(LANES * ACT_DIM)).zip(lo.chunks_exact_mut(LANES))
+    {
+        step_lanes(config, mode, s, a, o);
+    }
+    for ((s, a), o) in rs.iter_mut().zip(ra.chunks_exact(ACT_DIM)).zip(ro.iter_mut()) {
+        step_one(config, mode, s, a, o);
     }
 }
 
@@ -400,28 +545,23 @@ impl BatchEnv {
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
         self.check_actions(actions)?;
         let (config, mode) = (&self.config, self.autoreset);
-        let work = |((slot, out), act): ((&mut Slot, &mut EnvOutput), &[f32])| {
-            step_one(config, mode, slot, act, out)
-        };
         if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
             let pool = self.pool.get_or_init(|| {
                 rayon::ThreadPoolBuilder::new().num_threads(self.threads).build().expect("thread pool starts")
             });
             let (slots, outputs) = (&mut self.slots, &mut self.outputs);
+            // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
+            // an env changes nothing in its result.
+            let run = PARALLEL_MIN_ENVS / 2;
             pool.install(|| {
                 slots
-                    .par_iter_mut()
-                    .zip(outputs.par_iter_mut())
-                    .zip(actions.par_chunks_exact(ACT_DIM))
-                    .with_min_len(PARALLEL_MIN_ENVS / 2)
-                    .for_each(work)
+                    .par_chunks_mut(run)
+                    .zip(outputs.par_chunks_mut(run))
+                    .zip(actions.par_chunks(run * ACT_DIM))
+                    .for_each(|((s, o), a)| step_run(config, mode, s, a, o))
             });
         } else {
-            self.slots
-                .iter_mut()
-                .zip(self.outputs.iter_mut())
-                .zip(actions.chunks_exact(ACT_DIM))
-                .for_each(work);
+            step_run(config, mode, &mut self.slots, actions, &mut self.outputs);
         }
         Ok(())
     }

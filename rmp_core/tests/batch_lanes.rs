@@ -1,0 +1,37 @@
+//! The batch integrates envs in groups of SIMD lanes and a ragged tail one by one; a
+//! single env (`N = 1`) is integrated alone. Env `i` of any batch must equal a single
+//! env seeded with `seed + i`, bit for bit, whatever the model, with domain
+//! randomisation, pushes, observation noise and both autoreset modes.
+
+use rmp_core::Model;
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Pushes};
+
+#[test]
+fn batch_lanes_equal_single_envs_bit_for_bit() {
+    for model in [Model::Full, Model::FixedMasses, Model::TwoDofAnkle] {
+        for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+            let config = EnvConfig {
+                model,
+                max_episode_steps: 60,
+                pushes: Pushes { probability: 0.1, impulse: [0.5, 2.0] },
+                obs_noise_std: 0.01,
+                randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
+                ..EnvConfig::default()
+            };
+            let n = 11; // two groups of lanes and a tail of three
+            let mut batch = BatchEnv::new(config, n, 5, mode, 1).unwrap();
+            let mut singles: Vec<BatchEnv> =
+                (0..n).map(|i| BatchEnv::new(config, 1, 5 + i as u64, mode, 1).unwrap()).collect();
+            for k in 0..200 {
+                let actions: Vec<f32> =
+                    (0..n * ACT_DIM).map(|j| (((j * 7 + k * 13) % 17) as f32 / 8.0 - 1.0) * 0.9).collect();
+                batch.step(&actions).unwrap();
+                for (i, s) in singles.iter_mut().enumerate() {
+                    s.step(&actions[i * ACT_DIM..(i + 1) * ACT_DIM]).unwrap();
+                    assert_eq!(batch.state(i), s.state(0), "{model:?} {mode:?} env {i} step {k}");
+                    assert_eq!(batch.outputs()[i], s.outputs()[0], "{model:?} {mode:?} env {i} step {k}");
+                }
+            }
+        }
+    }
+}
