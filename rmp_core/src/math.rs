@@ -79,7 +79,7 @@ pub(crate) fn so3_exp_of<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
     let one = T::one();
     // sin t / t and (1 − cos t)/t² by their Taylor series through t⁸: for t² < 0.01 the
     // first omitted terms, t¹⁰/11! and t¹⁰/12!, are below 3e-18, under round-off.
-    // Every integrator step of the env (|θ| = h |Ω| < 0.1) takes this branch.
+    // An env step (|θ| = h |Ω|, h = 0.01 s) takes this branch while |Ω| < 10 rad/s.
     let mut a = one - t2 / c(6.0) * (one - t2 / c(20.0) * (one - t2 / c(42.0) * (one - t2 / c(72.0))));
     let mut b =
         c(0.5) * (one - t2 / c(12.0) * (one - t2 / c(30.0) * (one - t2 / c(56.0) * (one - t2 / c(90.0)))));

@@ -1,28 +1,28 @@
 how: grid search (tune_expert.py), 64 starts seeded 100000+i
 scales:
-  k_scale: 20.0
-  l_omega_scale: 2.0
-  a_scale: 8.0
+  k_scale: 50.0
+  l_omega_scale: 4.0
+  a_scale: 16.0
   pg_scale: 4.0
-mean_return: 984.01
+mean_return: 987.04
 success: 1.0
 gains:
-  k: 18.2
-  gamma: 6.260990336999411
+  k: 45.5
+  gamma: 9.899494936611665
   l_omega:
-  - - 3.92
+  - - 7.84
     - 0.0
     - 0.0
   - - 0.0
-    - 5.88
+    - 11.76
     - 0.0
   - - 0.0
     - 0.0
-    - 7.84
+    - 15.68
   a:
-  - 9.6
-  - 12.0
-  - 14.4
+  - 19.2
+  - 24.0
+  - 28.8
   p:
   - - 4.4
     - -0.8
