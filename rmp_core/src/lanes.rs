@@ -205,17 +205,7 @@ mod tests {
     }
 
     fn lane_of(x: &StateOf<Lanes<L>>, i: usize) -> State {
-        let v = |v: &Vector3<Lanes<L>>| v.map(|a| a.0[i]);
-        State {
-            rho: x.rho.0[i],
-            rho_dot: x.rho_dot.0[i],
-            r_l: x.r_l.map(|a| a.0[i]),
-            omega_l: v(&x.omega_l),
-            r_pl: x.r_pl.map(|a| a.0[i]),
-            omega_pl: v(&x.omega_pl),
-            s: v(&x.s),
-            s_dot: v(&x.s_dot),
-        }
+        crate::env::batch::scatter_state(x, i)
     }
 
     /// A random state; `fast` rates put `|h Ω|²` past the Taylor-series switch of `exp`

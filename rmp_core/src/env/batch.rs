@@ -337,8 +337,9 @@ fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
     }
 }
 
+/// Lane `i` of a lane state, as a scalar state.
 #[inline]
-fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
+pub(crate) fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
     let v = |v: &Vector3<Lanes<L>>| v.map(|a| a.0[i]);
     State {
         rho: x.rho.0[i],

@@ -170,19 +170,6 @@ class RMPVecEnv(CoreBacked, VecEnv):
 
     # -- extras -----------------------------------------------------------------------
 
-    @property
-    def threads(self) -> int:
-        """Worker threads of the Rust step."""
-        return self._core.threads
-
-    @threads.setter
-    def threads(self, n: int) -> None:
-        self._core.threads = n
-
-    def states(self) -> NDArray[np.float64]:
-        """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
-        return self._core.states()
-
     def _render(self, index: int) -> NDArray[np.uint8] | None:
         return self._frame(index) if self.render_mode == "rgb_array" else None
 

@@ -176,6 +176,19 @@ class CoreBacked:
     _core: Any
     _renderer: Any = None
 
+    @property
+    def threads(self) -> int:
+        """Worker threads of the batch step (results do not depend on it)."""
+        return self._core.threads
+
+    @threads.setter
+    def threads(self, n: int) -> None:
+        self._core.threads = n
+
+    def states(self) -> NDArray[np.float64]:
+        """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
+        return self._core.states()
+
     def _frame(self, index: int) -> NDArray[np.uint8]:
         if self._renderer is None:
             from rmp_gym.render import RMPRenderer
@@ -313,15 +326,6 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
         )
         self._renderer = None
 
-    @property
-    def threads(self) -> int:
-        """Worker threads of the batch step (results do not depend on it)."""
-        return self._core.threads
-
-    @threads.setter
-    def threads(self, n: int) -> None:
-        self._core.threads = n
-
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
@@ -380,7 +384,3 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
             return None
         frames = [self._render_env(i) for i in range(self.num_envs)]
         return tuple(f for f in frames if f is not None)
-
-    def states(self) -> NDArray[np.float64]:
-        """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
-        return self._core.states()
