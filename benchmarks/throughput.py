@@ -92,19 +92,24 @@ def bench_sb3(n: int, threads: int):
     return lambda: env.step(a)
 
 
-def bench_single(n: int, threads: int):
-    import gymnasium as gym
-
-    env = gym.make("RMPBalance-v0")
-    env.reset(seed=0)
-    a = actions_for(1)[0]
+def single_env_stepper(env, action) -> Callable[[], None]:
+    """One ``step`` of a single Gymnasium env, resetting it when an episode ends."""
 
     def step() -> None:
-        _, _, term, trunc, _ = env.step(a)
+        _, _, term, trunc, _ = env.step(action)
         if term or trunc:
             env.reset()
 
     return step
+
+
+def bench_single(n: int, threads: int):
+    import gymnasium as gym
+
+    env = gym.make("rmp_gym:RMPBalance-v0")
+    env.reset(seed=0)
+    a = actions_for(1)[0]
+    return single_env_stepper(env, a)
 
 
 def bench_numpy(n: int, threads: int):
@@ -148,13 +153,7 @@ def bench_pendulum(n: int, threads: int):
     env = gym.make("Pendulum-v1")
     env.reset(seed=0)
     a = np.zeros(1, dtype=np.float32)
-
-    def step() -> None:
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-
-    return step
+    return single_env_stepper(env, a)
 
 
 def bench_cartpole(n: int, threads: int):
@@ -200,7 +199,7 @@ def ppo_fps(total: int, n_envs: int) -> list[tuple[str, float, float]]:
     makers = {
         "RMPVecEnv": lambda: RMPVecEnv(num_envs=n_envs, seed=0),
         "DummyVecEnv(gymnasium.make)": lambda: DummyVecEnv(
-            [lambda: gym.make("RMPBalance-v0")] * n_envs
+            [lambda: gym.make("rmp_gym:RMPBalance-v0")] * n_envs
         ),
     }
     for name, make in makers.items():
