@@ -234,8 +234,12 @@ def so3_exp(theta: F64) -> F64:
     small = t2 < SERIES_T2
     ts2 = np.where(small, 1.0, t2)  # 1.0: a placeholder, so that nothing divides by 0
     t = np.sqrt(ts2)
-    a_series = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)))
-    b_series = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))))
+    a_series = 1.0 - t2 * (1 / 6) * (
+        1.0 - t2 * (1 / 20) * (1.0 - t2 * (1 / 42) * (1.0 - t2 * (1 / 72)))
+    )
+    b_series = 0.5 * (
+        1.0 - t2 * (1 / 12) * (1.0 - t2 * (1 / 30) * (1.0 - t2 * (1 / 56) * (1.0 - t2 * (1 / 90))))
+    )
     a = np.where(small, a_series, np.sin(t) / t)
     b = np.where(small, b_series, (1.0 - np.cos(t)) / ts2)
     k = hat(theta)
@@ -252,7 +256,7 @@ def dexp_inv(theta: F64, omega: F64) -> F64:
     t = np.sqrt(ts2)
     c = np.where(
         small,
-        1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 / 1209600.0)),
+        1.0 / 12.0 + t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0))),
         1.0 / ts2 - (1.0 + np.cos(t)) / (2.0 * t * np.sin(t)),
     )
     tw = np.cross(theta, omega)

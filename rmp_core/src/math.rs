@@ -72,7 +72,7 @@ pub fn so3_exp(theta: &Vector3<f64>) -> Matrix3<f64> {
 
 /// [`so3_exp`] for any [`Real`]: lanes with `|θ|² ≥ SERIES_T2` (or NaN) take the
 /// trigonometric formula one by one, in `f64`.
-#[inline]
+#[inline(always)]
 pub(crate) fn so3_exp_of<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
     let t2 = theta.dot(theta);
     let c = |x: f64| T::splat(x);
@@ -80,9 +80,13 @@ pub(crate) fn so3_exp_of<T: Real>(theta: &Vector3<T>) -> Matrix3<T> {
     // sin t / t and (1 − cos t)/t² by their Taylor series through t⁸: for t² < 0.01 the
     // first omitted terms, t¹⁰/11! and t¹⁰/12!, are below 3e-18, under round-off.
     // An env step (|θ| = h |Ω|, h = 0.01 s) takes this branch while |Ω| < 10 rad/s.
-    let mut a = one - t2 / c(6.0) * (one - t2 / c(20.0) * (one - t2 / c(42.0) * (one - t2 / c(72.0))));
-    let mut b =
-        c(0.5) * (one - t2 / c(12.0) * (one - t2 / c(30.0) * (one - t2 / c(56.0) * (one - t2 / c(90.0)))));
+    let mut a = one
+        - t2 * c(1.0 / 6.0)
+            * (one - t2 * c(1.0 / 20.0) * (one - t2 * c(1.0 / 42.0) * (one - t2 * c(1.0 / 72.0))));
+    let mut b = c(0.5)
+        * (one
+            - t2 * c(1.0 / 12.0)
+                * (one - t2 * c(1.0 / 30.0) * (one - t2 * c(1.0 / 56.0) * (one - t2 * c(1.0 / 90.0)))));
     if T::any_lane(t2, past_series) {
         so3_exp_trig(t2, &mut a, &mut b);
     }
@@ -138,13 +142,13 @@ pub fn dexp_inv(theta: &Vector3<f64>, omega: &Vector3<f64>) -> Vector3<f64> {
 
 /// [`dexp_inv`] for any [`Real`]: lanes with `|θ|² ≥ SERIES_T2` (or NaN) take the
 /// trigonometric formula one by one, in `f64`.
-#[inline]
+#[inline(always)]
 pub(crate) fn dexp_inv_of<T: Real>(theta: &Vector3<T>, omega: &Vector3<T>) -> Vector3<T> {
     let t2 = theta.dot(theta);
     let k = |x: f64| T::splat(x);
     // Taylor series through t⁶; the first omitted term t⁸/47 900 160 is below 3e-16
     // relative to 1/12 for t² < 0.01, and c multiplies a term O(t²) smaller than Ω.
-    let mut c = k(1.0 / 12.0) + t2 * (k(1.0 / 720.0) + t2 * (k(1.0 / 30240.0) + t2 / k(1209600.0)));
+    let mut c = k(1.0 / 12.0) + t2 * (k(1.0 / 720.0) + t2 * (k(1.0 / 30240.0) + t2 * k(1.0 / 1209600.0)));
     if T::any_lane(t2, past_series) {
         dexp_inv_trig(t2, &mut c);
     }
