@@ -176,6 +176,18 @@ def test_vector_reset_arguments() -> None:
     )
 
 
+def test_unknown_kernel() -> None:
+    venv = RMPBalanceVectorEnv(4)
+    venv.reset(seed=0)
+    kernel = venv.kernel
+
+    def set_kernel(name: str) -> None:
+        venv.kernel = name
+
+    assert_rejected_without_change(venv, lambda: set_kernel("avx9000"), "kernel")
+    assert venv.kernel == kernel
+
+
 # -- configuration ---------------------------------------------------------------------
 
 

@@ -10,7 +10,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rmp_gym import RMPBalanceVectorEnv
+from rmp_gym import RMPBalanceVectorEnv, _rmp_gym
 from rmp_gym.sb3 import RMPVecEnv
 
 SEED = 77
@@ -115,6 +115,23 @@ def test_thread_count_does_not_matter(name: str) -> None:
         three.threads = 1 + t % 2
         obs, *_ = three.step(a)
     np.testing.assert_array_equal(obs, run_two["obs"][-1])
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_kernel_does_not_matter(name: str) -> None:
+    # Scalar, baseline SIMD lanes and AVX2 lanes (where the CPU has it): bit-identical.
+    kernels = _rmp_gym.BatchEnv.supported_kernels()
+    assert kernels[:2] == ["scalar", "lanes"]
+    cfg = CONFIGS[name]
+    actions = _actions(10, 80)  # two groups of four lanes and a tail of two
+    runs = []
+    for kernel in kernels:
+        venv = RMPBalanceVectorEnv(10, max_episode_steps=MAX_STEPS, **cfg)
+        venv.kernel = kernel
+        assert venv.kernel == kernel
+        runs.append(_run_vector(venv, SEED, actions))
+    for run in runs[1:]:
+        _assert_runs_equal(runs[0], run)
 
 
 @pytest.mark.parametrize("name", CONFIGS)

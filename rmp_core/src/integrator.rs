@@ -30,12 +30,12 @@ pub enum Integrator {
 /// A tangent increment in local coordinates: `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`.
 pub(crate) type Tangent<T = f64> = SVector<T, 20>;
 
-#[inline]
+#[inline(always)]
 fn v3<T: Real>(t: &Tangent<T>, i: usize) -> Vector3<T> {
     Vector3::new(t[i], t[i + 1], t[i + 2])
 }
 
-#[inline]
+#[inline(always)]
 fn put3<T: Real>(t: &mut Tangent<T>, i: usize, v: &Vector3<T>) {
     t[i] = v.x;
     t[i + 1] = v.y;
@@ -44,7 +44,7 @@ fn put3<T: Real>(t: &mut Tangent<T>, i: usize, v: &Vector3<T>) {
 
 /// The Lie-algebra rate of a stage: rotation rates corrected by `dexp⁻¹` at the
 /// stage's offset `Θ` (zero for the first stage).
-#[inline]
+#[inline(always)]
 pub(crate) fn stage_rate<T: Real>(d: &DerivativeOf<T>, offset: &Tangent<T>, first: bool) -> Tangent<T> {
     let mut k = Tangent::zeros();
     k[0] = d.rho_dot;
@@ -64,18 +64,24 @@ pub(crate) fn stage_rate<T: Real>(d: &DerivativeOf<T>, offset: &Tangent<T>, firs
 }
 
 /// `y ⊕ Θ`: rotations by the exponential, everything else by addition.
-#[inline]
+#[inline(always)]
 pub(crate) fn retract<T: Real>(y: &StateOf<T>, t: &Tangent<T>) -> StateOf<T> {
-    StateOf {
-        rho: y.rho + t[0],
-        rho_dot: y.rho_dot + t[1],
-        r_l: y.r_l * so3_exp_of(&v3(t, 2)),
-        omega_l: y.omega_l + v3(t, 5),
-        r_pl: y.r_pl * so3_exp_of(&v3(t, 8)),
-        omega_pl: y.omega_pl + v3(t, 11),
-        s: y.s + v3(t, 14),
-        s_dot: y.s_dot + v3(t, 17),
-    }
+    let mut out = *y;
+    retract_into(y, t, &mut out);
+    out
+}
+
+/// [`retract`] into `out`.
+#[inline(always)]
+pub(crate) fn retract_into<T: Real>(y: &StateOf<T>, t: &Tangent<T>, out: &mut StateOf<T>) {
+    out.rho = y.rho + t[0];
+    out.rho_dot = y.rho_dot + t[1];
+    out.r_l = y.r_l * so3_exp_of(&v3(t, 2));
+    out.omega_l = y.omega_l + v3(t, 5);
+    out.r_pl = y.r_pl * so3_exp_of(&v3(t, 8));
+    out.omega_pl = y.omega_pl + v3(t, 11);
+    out.s = y.s + v3(t, 14);
+    out.s_dot = y.s_dot + v3(t, 17);
 }
 
 /// One RKMK4 step of size `h` from time `t`; `input(t, x)` is evaluated at every stage.
@@ -101,7 +107,7 @@ where
 
 /// [`rkmk4_step`] over any scalar: `T = Lanes<L>` steps `L` envs at once, each lane
 /// bit for bit as [`rkmk4_step`] would (see [`crate::lanes`]).
-#[inline]
+#[inline(always)]
 pub fn rkmk4_step_of<T: Real, F>(
     params: &Inertial<T>,
     model: Model,
@@ -114,18 +120,24 @@ where
     F: FnMut(f64, &StateOf<T>) -> InputOf<T>,
 {
     let k = |x: f64| T::splat(x);
-    let d1 = derivative_of(params, model, y, &input(t, y));
-    let k1 = stage_rate(&d1, &Tangent::zeros(), true);
-    let o2 = k1 * k(0.5 * h);
-    let y2 = retract(y, &o2);
-    let k2 = stage_rate(&derivative_of(params, model, &y2, &input(t + 0.5 * h, &y2)), &o2, false);
-    let o3 = k2 * k(0.5 * h);
-    let y3 = retract(y, &o3);
-    let k3 = stage_rate(&derivative_of(params, model, &y3, &input(t + 0.5 * h, &y3)), &o3, false);
-    let o4 = k3 * k(h);
-    let y4 = retract(y, &o4);
-    let k4 = stage_rate(&derivative_of(params, model, &y4, &input(t + h, &y4)), &o4, false);
-    retract(y, &((k1 + (k2 + k3) * k(2.0) + k4) * k(h / 6.0)))
+    // The stages write into these buffers in place: the lane states are a kilobyte each,
+    // and moving them by value costs memcpy calls in the hot loop.
+    let mut stage = *y;
+    let k1 = stage_rate(&derivative_of(params, model, y, &input(t, y)), &Tangent::zeros(), true);
+    let mut offset = k1 * k(0.5 * h);
+    retract_into(y, &offset, &mut stage);
+    let k2 = stage_rate(&derivative_of(params, model, &stage, &input(t + 0.5 * h, &stage)), &offset, false);
+    offset = k2 * k(0.5 * h);
+    retract_into(y, &offset, &mut stage);
+    let mut k23 =
+        stage_rate(&derivative_of(params, model, &stage, &input(t + 0.5 * h, &stage)), &offset, false);
+    offset = k23 * k(h);
+    retract_into(y, &offset, &mut stage);
+    let k4 = stage_rate(&derivative_of(params, model, &stage, &input(t + h, &stage)), &offset, false);
+    k23 += k2;
+    offset = (k1 + k23 * k(2.0) + k4) * k(h / 6.0);
+    retract_into(y, &offset, &mut stage);
+    stage
 }
 
 /// The state as a flat vector, rotations by their nine entries (column-major).

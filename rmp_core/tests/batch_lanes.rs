@@ -1,15 +1,21 @@
 //! The batch integrates envs in groups of SIMD lanes and a ragged tail one by one; a
 //! single env (`N = 1`) is integrated alone. Env `i` of any batch must equal a single
-//! env seeded with `seed + i`, bit for bit, whatever the model, with domain
-//! randomisation, pushes, observation noise and both autoreset modes.
+//! env seeded with `seed + i`, bit for bit, whatever the model and the kernel (scalar,
+//! baseline lanes, AVX2 lanes), with domain randomisation, pushes, observation noise and
+//! both autoreset modes.
 
 use rmp_core::Model;
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Pushes};
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Kernel, Pushes};
 
 #[test]
 fn batch_lanes_equal_single_envs_bit_for_bit() {
+    let kernels: Vec<Kernel> = Kernel::supported().collect();
+    println!("kernels on this CPU: {kernels:?}");
     for model in [Model::Full, Model::FixedMasses, Model::TwoDofAnkle] {
-        for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+        for (mode, &kernel) in [AutoresetMode::NextStep, AutoresetMode::SameStep]
+            .into_iter()
+            .flat_map(|m| kernels.iter().map(move |k| (m, k)))
+        {
             let config = EnvConfig {
                 model,
                 max_episode_steps: 60,
@@ -20,6 +26,7 @@ fn batch_lanes_equal_single_envs_bit_for_bit() {
             };
             let n = 11; // two groups of lanes and a tail of three
             let mut batch = BatchEnv::new(config, n, 5, mode, 1).unwrap();
+            batch.set_kernel(kernel).unwrap();
             let mut singles: Vec<BatchEnv> =
                 (0..n).map(|i| BatchEnv::new(config, 1, 5 + i as u64, mode, 1).unwrap()).collect();
             for k in 0..200 {
@@ -28,8 +35,12 @@ fn batch_lanes_equal_single_envs_bit_for_bit() {
                 batch.step(&actions).unwrap();
                 for (i, s) in singles.iter_mut().enumerate() {
                     s.step(&actions[i * ACT_DIM..(i + 1) * ACT_DIM]).unwrap();
-                    assert_eq!(batch.state(i), s.state(0), "{model:?} {mode:?} env {i} step {k}");
-                    assert_eq!(batch.outputs()[i], s.outputs()[0], "{model:?} {mode:?} env {i} step {k}");
+                    assert_eq!(batch.state(i), s.state(0), "{model:?} {mode:?} {kernel:?} env {i} step {k}");
+                    assert_eq!(
+                        batch.outputs()[i],
+                        s.outputs()[0],
+                        "{model:?} {mode:?} {kernel:?} env {i} step {k}"
+                    );
                 }
             }
         }

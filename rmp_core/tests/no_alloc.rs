@@ -10,7 +10,7 @@
 
 #![allow(unsafe_code)] // a GlobalAlloc impl is unsafe by definition; it only forwards to System
 
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Pushes};
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Kernel, Pushes};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -60,9 +60,13 @@ fn batch_step_and_reset_allocate_nothing() {
         randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
         ..EnvConfig::default()
     };
-    for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep] {
+    for (mode, kernel) in [AutoresetMode::NextStep, AutoresetMode::SameStep]
+        .into_iter()
+        .flat_map(|m| Kernel::supported().map(move |k| (m, k)))
+    {
         let n = 128;
         let mut env = BatchEnv::new(config, n, 3, mode, 1).unwrap();
+        env.set_kernel(kernel).unwrap();
         let actions: Vec<f32> = (0..n * ACT_DIM).map(|k| ((k * 37 % 19) as f32 / 9.0) - 1.0).collect();
         let seeds: Vec<Option<u64>> = (0..n as u64).map(Some).collect();
         let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -75,7 +79,12 @@ fn batch_step_and_reset_allocate_nothing() {
         env.reset(Some(&seeds), None).unwrap();
         TRACKING.with(|t| t.set(false));
         let after = ALLOCATIONS.load(Ordering::SeqCst);
-        assert_eq!(after - before, 0, "{mode:?}: {} heap allocations in 1000 steps", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "{mode:?} {kernel:?}: {} heap allocations in 1000 steps",
+            after - before
+        );
         assert!(ended >= n, "{mode:?}: only {ended} episode ends, the autoreset path did not run");
     }
 }

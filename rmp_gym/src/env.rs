@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, EnvOutput, OBS_DIM, StepInfo, Termination};
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, EnvOutput, Kernel, OBS_DIM, StepInfo, Termination};
 
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
     match mode {
@@ -105,6 +105,28 @@ impl PyBatchEnv {
     #[setter]
     fn set_threads(&mut self, threads: usize) {
         self.inner.set_threads(threads);
+    }
+
+    /// The kernel that integrates a step: `"scalar"`, `"lanes"` or `"lanes_avx2"`
+    /// (results do not depend on it; the default is the fastest this CPU runs).
+    #[getter]
+    fn kernel(&self) -> &'static str {
+        self.inner.kernel().name()
+    }
+
+    #[setter]
+    fn set_kernel(&mut self, kernel: &str) -> PyResult<()> {
+        let k = Kernel::from_name(kernel).ok_or_else(|| {
+            let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
+            invalid("kernel", format!("{kernel:?} is not one of {names:?}"))
+        })?;
+        guard(|| self.inner.set_kernel(k))
+    }
+
+    /// The kernels this CPU runs, from the slowest.
+    #[staticmethod]
+    fn supported_kernels() -> Vec<&'static str> {
+        Kernel::supported().map(Kernel::name).collect()
     }
 
     /// Reset the envs selected by `mask` (all when `None`), reseeding env `i` with

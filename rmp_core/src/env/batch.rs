@@ -10,6 +10,7 @@
 use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
 use crate::env::action::action_to_input;
+use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
 use crate::env::reward::{Termination, reward_at, success_at, termination};
 use crate::env::start::{apply_push, episode_scales, sample_push, sample_start, scaled_params};
@@ -117,6 +118,7 @@ pub struct BatchEnv {
     autoreset: AutoresetMode,
     threads: usize,
     pool: OnceLock<rayon::ThreadPool>,
+    kernel: Kernel,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
 }
@@ -275,6 +277,7 @@ fn lanes_apply(config: &EnvConfig) -> bool {
 /// [`step_one`] for `LANES` consecutive envs, their substeps integrated together in
 /// [`Lanes`]: each lane reproduces the scalar [`integrate`] bit for bit (see
 /// [`crate::lanes`]), so the outputs are those of [`step_one`] on each env.
+#[inline(always)]
 fn step_lanes(
     config: &EnvConfig,
     mode: AutoresetMode,
@@ -353,16 +356,19 @@ pub(crate) fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> 
     }
 }
 
-/// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES`, the rest
-/// (fewer than `LANES`) one by one.
-fn step_run(
+/// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES` if `lanes`
+/// (and the integrator allows), the rest one by one. Inlined, with its whole call tree,
+/// into each kernel below.
+#[inline(always)]
+fn step_run_with(
     config: &EnvConfig,
     mode: AutoresetMode,
     slots: &mut [Slot],
     actions: &[f32],
     outs: &mut [EnvOutput],
+    lanes: bool,
 ) {
-    let whole = if lanes_apply(config) { slots.len() / LANES * LANES } else { 0 };
+    let whole = if lanes && lanes_apply(config) { slots.len() / LANES * LANES } else { 0 };
     let (ls, rs) = slots.split_at_mut(whole);
     let (la, ra) = actions.split_at(whole * ACT_DIM);
     let (lo, ro) = outs.split_at_mut(whole);
@@ -373,6 +379,67 @@ fn step_run(
     }
     for ((s, a), o) in rs.iter_mut().zip(ra.chunks_exact(ACT_DIM)).zip(ro.iter_mut()) {
         step_one(config, mode, s, a, o);
+    }
+}
+
+/// [`Kernel::Scalar`].
+fn step_run_scalar(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    step_run_with(config, mode, slots, actions, outs, false)
+}
+
+/// [`Kernel::Lanes`].
+fn step_run_lanes(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    step_run_with(config, mode, slots, actions, outs, true)
+}
+
+/// [`Kernel::LanesAvx2`]: the same code as [`step_run_lanes`], compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn step_run_avx2(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    step_run_with(config, mode, slots, actions, outs, true)
+}
+
+/// Step a run of consecutive envs with `kernel`.
+fn step_run(
+    kernel: Kernel,
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    match kernel {
+        Kernel::Scalar => step_run_scalar(config, mode, slots, actions, outs),
+        #[cfg(target_arch = "x86_64")]
+        Kernel::LanesAvx2 if Kernel::LanesAvx2.is_supported() => {
+            // The one unsafe call of the crate: a function compiled for AVX2 may only run
+            // on a CPU that has it.
+            #[allow(unsafe_code)]
+            // SAFETY: `is_supported` has just checked that this CPU has AVX2 and FMA.
+            unsafe {
+                step_run_avx2(config, mode, slots, actions, outs)
+            }
+        }
+        // `set_kernel` refuses an unsupported kernel, so this arm serves `Lanes` alone.
+        Kernel::Lanes | Kernel::LanesAvx2 => step_run_lanes(config, mode, slots, actions, outs),
     }
 }
 
@@ -411,6 +478,7 @@ impl BatchEnv {
             autoreset,
             threads: threads.max(1),
             pool: OnceLock::new(),
+            kernel: Kernel::best(),
             slots: vec![slot; num_envs],
             outputs: vec![EnvOutput::default(); num_envs],
         };
@@ -445,6 +513,24 @@ impl BatchEnv {
             self.threads = threads.max(1);
             self.pool = OnceLock::new();
         }
+    }
+
+    /// The kernel that integrates a step ([`Kernel::best`] unless set).
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// Integrate with `kernel` from the next step on (results do not depend on it);
+    /// an error, changing nothing, if this CPU cannot run it.
+    pub fn set_kernel(&mut self, kernel: Kernel) -> Result<()> {
+        if !kernel.is_supported() {
+            return Err(RmpError::Invalid {
+                field: "kernel".into(),
+                why: format!("{} needs a CPU with AVX2 and FMA", kernel.name()),
+            });
+        }
+        self.kernel = kernel;
+        Ok(())
     }
 
     /// Outputs of the last reset or step, one per env.
@@ -537,7 +623,7 @@ impl BatchEnv {
     /// Step every env with its row of `actions` (`N × 7`, row-major), after checking them.
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
         self.check_actions(actions)?;
-        let (config, mode) = (&self.config, self.autoreset);
+        let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
         if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
             let pool = self.pool.get_or_init(|| {
                 rayon::ThreadPoolBuilder::new().num_threads(self.threads).build().expect("thread pool starts")
@@ -551,10 +637,10 @@ impl BatchEnv {
                     .par_chunks_mut(run)
                     .zip(outputs.par_chunks_mut(run))
                     .zip(actions.par_chunks(run * ACT_DIM))
-                    .for_each(|((s, o), a)| step_run(config, mode, s, a, o))
+                    .for_each(|((s, o), a)| step_run(kernel, config, mode, s, a, o))
             });
         } else {
-            step_run(config, mode, &mut self.slots, actions, &mut self.outputs);
+            step_run(kernel, config, mode, &mut self.slots, actions, &mut self.outputs);
         }
         Ok(())
     }
@@ -585,6 +671,7 @@ impl BatchEnv {
             autoreset: s.autoreset,
             threads: s.threads,
             pool: OnceLock::new(),
+            kernel: Kernel::best(),
             slots: s.slots,
             outputs: s.outputs,
         })
@@ -598,6 +685,7 @@ impl Clone for BatchEnv {
             autoreset: self.autoreset,
             threads: self.threads,
             pool: OnceLock::new(),
+            kernel: self.kernel,
             slots: self.slots.clone(),
             outputs: self.outputs.clone(),
         }

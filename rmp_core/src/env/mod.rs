@@ -5,10 +5,12 @@
 //! * [`action`]: the action box, the physical inputs, and Theorem 1 as an expert;
 //! * [`start`]: start states, domain randomisation and pushes;
 //! * [`reward`]: reward, success and termination;
-//! * [`batch`]: `N` envs reset and stepped together.
+//! * [`batch`]: `N` envs reset and stepped together;
+//! * [`kernel`]: the machine code of a batch step (scalar, SIMD lanes, AVX2 lanes).
 
 pub mod action;
 pub mod batch;
+pub mod kernel;
 pub mod observation;
 pub mod reward;
 pub mod spec;
@@ -16,6 +18,7 @@ pub mod start;
 
 pub use action::{action_to_input, expert_actions, input_to_action};
 pub use batch::{AutoresetMode, BatchEnv, EnvOutput, StepInfo};
+pub use kernel::Kernel;
 pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
 pub use reward::{Termination, is_success, reward, termination};
 pub use spec::{

@@ -56,7 +56,7 @@ pub struct DerivativeOf<T: Real> {
 }
 
 /// Solve `m x = b` for a symmetric positive-definite 3×3 `m` by its adjugate.
-#[inline]
+#[inline(always)]
 pub(crate) fn solve_spd3<T: Real>(m: &Matrix3<T>, b: &Vector3<T>) -> Vector3<T> {
     let (a, bb, c) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
     let (d, e, f) = (m[(1, 1)], m[(1, 2)], m[(2, 2)]);
@@ -140,7 +140,7 @@ pub fn derivative(params: &Params, model: Model, state: &State, input: &Input) -
 
 /// [`derivative`] over any scalar: `T = Lanes<L>` evaluates `L` envs at once, each lane
 /// bit for bit as [`derivative`] would (see [`crate::lanes`]).
-#[inline]
+#[inline(always)]
 pub fn derivative_of<T: Real>(
     params: &Inertial<T>,
     model: Model,

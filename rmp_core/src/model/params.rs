@@ -194,13 +194,13 @@ impl<T: Real> Inertial<T> {
     }
 
     /// Total mass `m = 6 m_p + m_L` (Section 3.2.2).
-    #[inline]
+    #[inline(always)]
     pub fn total_mass(&self) -> T {
         T::splat(6.0) * self.m_p + self.m_l
     }
 
     /// `J_L(ρ) = J_L0 + m ρ² diag(1, 1, 0)` (eq. 8); see [`Params::j_l`].
-    #[inline]
+    #[inline(always)]
     pub fn j_l(&self, rho: T) -> Matrix3<T> {
         let mr2 = self.total_mass() * rho * rho;
         let mut j = self.j_l0;
@@ -211,7 +211,7 @@ impl<T: Real> Inertial<T> {
 
     /// `J_P(s) = J_P0 + 2 m_p diag(s2² + s3², s1² + s3², s1² + s2²)` (eqs. 5, 8);
     /// see [`Params::j_p`].
-    #[inline]
+    #[inline(always)]
     pub fn j_p(&self, s: &Vector3<T>) -> Matrix3<T> {
         let q = s.component_mul(s) * (T::splat(2.0) * self.m_p);
         let mut j = self.j_p0;

@@ -79,6 +79,17 @@ class BatchEnv:
 
     @threads.setter
     def threads(self, value: int) -> None: ...
+    @property
+    def kernel(self) -> str:
+        """The kernel that integrates a step: ``"scalar"``, ``"lanes"`` or
+        ``"lanes_avx2"`` (results do not depend on it; the default is the fastest this
+        CPU runs)."""
+
+    @kernel.setter
+    def kernel(self, value: str) -> None: ...
+    @staticmethod
+    def supported_kernels() -> list[str]:
+        """The kernels this CPU runs, from the slowest."""
     def reset(
         self, seeds: Sequence[int | None] | None = None, mask: NDArray[np.bool_] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:

@@ -185,6 +185,17 @@ class CoreBacked:
     def threads(self, n: int) -> None:
         self._core.threads = n
 
+    @property
+    def kernel(self) -> str:
+        """The kernel of the batch step: ``"scalar"``, ``"lanes"`` or ``"lanes_avx2"``
+        (results do not depend on it; the default is the fastest this CPU runs, see
+        ``rmp_gym._rmp_gym.BatchEnv.supported_kernels()``)."""
+        return self._core.kernel
+
+    @kernel.setter
+    def kernel(self, name: str) -> None:
+        self._core.kernel = name
+
     def states(self) -> NDArray[np.float64]:
         """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
         return self._core.states()
