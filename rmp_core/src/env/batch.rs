@@ -13,11 +13,15 @@ use crate::env::action::action_to_input;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
 use crate::env::reward::{Termination, reward_at, success_at, termination};
-use crate::env::start::{apply_push, episode_scales, sample_push, sample_start, scaled_params};
+use crate::env::start::{
+    apply_push, episode_scales, sample_push, sample_start, scaled_inertial, scaled_params,
+};
 use crate::error::{Result, RmpError};
 use crate::integrator::{Integrator, rkmk4_step_of};
-use crate::lanes::Lanes;
-use crate::model::{Inertial, Input, InputOf, Params, State, StateOf, kinetic_energy, potential_energy};
+use crate::lanes::{Lanes, Real};
+use crate::model::{
+    Inertial, Input, InputOf, Params, State, StateOf, kinetic_energy_of, potential_energy_of, tilt_of,
+};
 use nalgebra::{Matrix3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -133,18 +137,43 @@ struct Snapshot {
     outputs: Vec<EnvOutput>,
 }
 
-fn info_of(config: &EnvConfig, params: &Params, x: &State, reason: Termination) -> StepInfo {
-    info_at(config, params, x, x.tilt(), reason)
+/// What the info reports beyond the state, computed where the state is (in lanes, for a
+/// group of envs): tilt (rad), kinetic and potential energy.
+#[derive(Debug, Clone, Copy)]
+struct Measures<T> {
+    tilt: T,
+    kinetic: T,
+    potential: T,
 }
 
-/// [`info_of`] with the tilt (radians) already computed.
-fn info_at(config: &EnvConfig, params: &Params, x: &State, tilt: f64, reason: Termination) -> StepInfo {
-    let kinetic = kinetic_energy(params, x); // shared by V and E
+#[inline(always)]
+fn measures_of<T: Real>(params: &Inertial<T>, x: &StateOf<T>) -> Measures<T> {
+    Measures {
+        tilt: tilt_of(x),
+        kinetic: kinetic_energy_of(params, x),
+        potential: potential_energy_of(params, x),
+    }
+}
+
+impl Measures<Lanes<LANES>> {
+    #[inline(always)]
+    fn lane(&self, i: usize) -> Measures<f64> {
+        Measures { tilt: self.tilt.0[i], kinetic: self.kinetic.0[i], potential: self.potential.0[i] }
+    }
+}
+
+/// The inertial parameters of a slot's episode.
+#[inline(always)]
+fn inertial_of(config: &EnvConfig, slot: &Slot) -> Inertial<f64> {
+    scaled_inertial(&config.params, &[&slot.scales])
+}
+
+fn info_at(config: &EnvConfig, x: &State, m: &Measures<f64>, reason: Termination) -> StepInfo {
     StepInfo {
-        tilt_deg: tilt.to_degrees(),
-        lyapunov: kinetic + lyapunov_shaping(&config.gains, &config.targets, x),
-        energy: kinetic + potential_energy(params, x),
-        is_success: reason == Termination::None && success_at(config, x, tilt),
+        tilt_deg: m.tilt.to_degrees(),
+        lyapunov: m.kinetic + lyapunov_shaping(&config.gains, &config.targets, x),
+        energy: m.kinetic + m.potential,
+        is_success: reason == Termination::None && success_at(config, x, m.tilt),
         reason,
     }
 }
@@ -168,11 +197,10 @@ fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>, out: &mut 
     }
     slot.scales = episode_scales(config, &mut slot.rng);
     slot.state = sample_start(config, &mut slot.rng);
-    let p = slot.params(&config.params);
-    start_episode(config, slot, &p, out);
+    start_episode(config, slot, out);
 }
 
-fn start_episode(config: &EnvConfig, slot: &mut Slot, p: &Params, out: &mut EnvOutput) {
+fn start_episode(config: &EnvConfig, slot: &mut Slot, out: &mut EnvOutput) {
     slot.steps = 0;
     slot.done = false;
     observe(config, &slot.state, &mut slot.rng, &mut out.obs);
@@ -180,66 +208,82 @@ fn start_episode(config: &EnvConfig, slot: &mut Slot, p: &Params, out: &mut EnvO
     out.terminated = false;
     out.truncated = false;
     out.has_final = false;
-    out.info = info_of(config, p, &slot.state, Termination::None);
+    let m = measures_of(&inertial_of(config, slot), &slot.state);
+    out.info = info_at(config, &slot.state, &m, Termination::None);
 }
 
-/// The first part of a control step of one env: the input, and the push.
+/// The first part of a control step of one env: the clipped action and its input.
 struct Begun {
-    params: Params,
     action: [f32; ACT_DIM],
     input: Input,
-    x: State,
 }
 
-#[inline]
+/// Read the action, and apply the step's push, if one comes, to `slot.state`.
+#[inline(always)]
 fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32]) -> Begun {
-    let p = slot.params(&config.params);
     let mut a = [0f32; ACT_DIM];
     a.copy_from_slice(action);
-    let u: Input = action_to_input(config, &mut a);
-    let mut x = slot.state;
+    let input: Input = action_to_input(config, &mut a);
     if let Some(j) = sample_push(config, &mut slot.rng) {
-        apply_push(&p, config.model, &mut x, &j);
+        apply_push(&slot.params(&config.params), config.model, &mut slot.state, &j);
     }
-    Begun { params: p, action: a, input: u, x }
+    Begun { action: a, input }
 }
 
 /// The substeps under the held input, one env.
-#[inline]
-fn integrate(config: &EnvConfig, b: &Begun) -> State {
+#[inline(always)]
+fn integrate(config: &EnvConfig, slot: &Slot, input: &Input) -> State {
     let h = config.h();
-    let mut x = b.x;
-    let mut hold = |_: f64, _: &State| b.input;
-    for k in 0..config.substeps {
-        x = config.integrator.step(&b.params, config.model, &x, k as f64 * h, h, &mut hold);
+    let mut x = slot.state;
+    let mut hold = |_: f64, _: &State| *input;
+    if lanes_apply(config) {
+        let p = inertial_of(config, slot);
+        for k in 0..config.substeps {
+            x = rkmk4_step_of(&p, config.model, &x, k as f64 * h, h, &mut hold);
+        }
+    } else {
+        let p = slot.params(&config.params);
+        for k in 0..config.substeps {
+            x = config.integrator.step(&p, config.model, &x, k as f64 * h, h, &mut hold);
+        }
     }
     x
 }
 
-/// The last part of a control step of one env, on the integrated state `x` (`slot.state`
-/// is still the state before the step): check the end, reward, observe.
-#[inline]
-fn finish_advance(config: &EnvConfig, slot: &mut Slot, b: &Begun, mut x: State, out: &mut EnvOutput) {
-    let reason = termination(&b.params, &x);
-    if reason == Termination::NonFinite {
-        x = slot.state; // never let NaN reach an observation
-    }
-    slot.state = x;
+/// The last part of a control step of one env. `slot.state` holds the integrated state
+/// if it is `finite`, else still the state at the start of the step (after any push),
+/// which the env keeps: NaN never reaches an observation. `m` measures the integrated
+/// state. Check the end, reward, observe.
+#[inline(always)]
+fn finish_advance(
+    config: &EnvConfig,
+    slot: &mut Slot,
+    b: &Begun,
+    finite: bool,
+    m: Measures<f64>,
+    out: &mut EnvOutput,
+) {
+    // The limits that `termination` reads are not randomised: the nominal ones serve.
+    let (reason, m) = if finite {
+        (termination(&config.params, &slot.state), m)
+    } else {
+        (Termination::NonFinite, measures_of(&inertial_of(config, slot), &slot.state))
+    };
+    let x = &slot.state;
     slot.steps += 1;
-    let tilt = x.tilt(); // once, for the reward and the info
     out.reward =
-        if reason == Termination::NonFinite { 0.0 } else { reward_at(config, &x, tilt, &b.action) as f32 };
+        if reason == Termination::NonFinite { 0.0 } else { reward_at(config, x, m.tilt, &b.action) as f32 };
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
     out.truncated = slot.steps >= config.max_episode_steps;
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
-    observe(config, &x, &mut slot.rng, &mut out.obs);
-    out.info = info_at(config, &b.params, &x, tilt, reason);
+    observe(config, x, &mut slot.rng, &mut out.obs);
+    out.info = info_at(config, x, &m, reason);
 }
 
 /// After the step: a same-step reset keeps the ended episode's last outputs apart.
-#[inline]
+#[inline(always)]
 fn end_step(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, out: &mut EnvOutput) {
     if mode == AutoresetMode::SameStep && slot.done {
         out.final_obs = out.obs;
@@ -253,14 +297,21 @@ fn end_step(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, out: &mut 
     }
 }
 
+#[inline(always)]
 fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[f32], out: &mut EnvOutput) {
     if mode == AutoresetMode::NextStep && slot.done {
         reset_slot(config, slot, None, out);
         return;
     }
     let b = begin_advance(config, slot, action);
-    let x = integrate(config, &b);
-    finish_advance(config, slot, &b, x, out);
+    let x = integrate(config, slot, &b.input);
+    let finite = x.is_finite();
+    let mut m = Measures { tilt: 0.0, kinetic: 0.0, potential: 0.0 };
+    if finite {
+        m = measures_of(&inertial_of(config, slot), &x);
+        slot.state = x;
+    }
+    finish_advance(config, slot, &b, finite, m, out);
     end_step(config, mode, slot, out);
 }
 
@@ -274,8 +325,8 @@ fn lanes_apply(config: &EnvConfig) -> bool {
     config.integrator == Integrator::Rkmk4
 }
 
-/// [`step_one`] for `LANES` consecutive envs, their substeps integrated together in
-/// [`Lanes`]: each lane reproduces the scalar [`integrate`] bit for bit (see
+/// [`step_one`] for `LANES` consecutive envs, their substeps and measures computed
+/// together in [`Lanes`]: each lane reproduces the scalar code bit for bit (see
 /// [`crate::lanes`]), so the outputs are those of [`step_one`] on each env.
 #[inline(always)]
 fn step_lanes(
@@ -286,7 +337,7 @@ fn step_lanes(
     outs: &mut [EnvOutput],
 ) {
     debug_assert!(slots.len() == LANES && outs.len() == LANES && actions.len() == LANES * ACT_DIM);
-    let mut begun: [Option<Begun>; LANES] = std::array::from_fn(|_| None);
+    let mut begun: [Option<Begun>; LANES] = [None, None, None, None];
     for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
         if mode == AutoresetMode::NextStep && slot.done {
             reset_slot(config, slot, None, out);
@@ -295,28 +346,33 @@ fn step_lanes(
         }
     }
     // Envs that reset this step fill their lanes with a copy of an active env (discarded).
-    let Some(any) = begun.iter().flatten().next() else { return };
-    let lane = |i: usize| begun[i].as_ref().unwrap_or(any);
-    let params: [Params; LANES] = std::array::from_fn(|i| lane(i).params);
-    let p = Inertial::<Lanes<LANES>>::gather(&params);
-    let x0: [&State; LANES] = std::array::from_fn(|i| &lane(i).x);
-    let u: [&Input; LANES] = std::array::from_fn(|i| &lane(i).input);
-    let mut x = gather_state(&x0);
-    let u = gather_input(&u);
+    let Some(any) = begun.iter().position(Option::is_some) else { return };
+    let lane = |i: usize| if begun[i].is_some() { i } else { any };
+    let p = scaled_inertial::<Lanes<LANES>>(
+        &config.params,
+        &std::array::from_fn::<_, LANES, _>(|i| &slots[lane(i)].scales),
+    );
+    let mut x = gather_state(&std::array::from_fn(|i| &slots[lane(i)].state));
+    let u = gather_input(&std::array::from_fn(|i| &begun[lane(i)].as_ref().expect("active lane").input));
     let h = config.h();
     let mut hold = |_: f64, _: &StateOf<Lanes<LANES>>| u;
     for k in 0..config.substeps {
         x = rkmk4_step_of(&p, config.model, &x, k as f64 * h, h, &mut hold);
     }
+    let m = measures_of(&p, &x);
     for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
         if let Some(b) = &begun[i] {
-            finish_advance(config, slot, b, scatter_state(&x, i), out);
+            let finite = lane_is_finite(&x, i);
+            if finite {
+                scatter_state_into(&x, i, &mut slot.state);
+            }
+            finish_advance(config, slot, b, finite, m.lane(i), out);
             end_step(config, mode, slot, out);
         }
     }
 }
 
-#[inline]
+#[inline(always)]
 fn gather_state<const L: usize>(x: &[&State; L]) -> StateOf<Lanes<L>> {
     let f = |get: &dyn Fn(&State) -> f64| Lanes::from_fn(|i| get(x[i]));
     StateOf {
@@ -331,7 +387,7 @@ fn gather_state<const L: usize>(x: &[&State; L]) -> StateOf<Lanes<L>> {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
     InputOf {
         f_l: Lanes::from_fn(|i| u[i].f_l),
@@ -340,20 +396,46 @@ fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
     }
 }
 
-/// Lane `i` of a lane state, as a scalar state.
-#[inline]
-pub(crate) fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
-    let v = |v: &Vector3<Lanes<L>>| v.map(|a| a.0[i]);
-    State {
-        rho: x.rho.0[i],
-        rho_dot: x.rho_dot.0[i],
-        r_l: x.r_l.map(|a| a.0[i]),
-        omega_l: v(&x.omega_l),
-        r_pl: x.r_pl.map(|a| a.0[i]),
-        omega_pl: v(&x.omega_pl),
-        s: v(&x.s),
-        s_dot: v(&x.s_dot),
+/// Whether every component of lane `i` is finite.
+#[inline(always)]
+fn lane_is_finite<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> bool {
+    let v = |v: &Vector3<Lanes<L>>| v.iter().all(|a| a.0[i].is_finite());
+    x.rho.0[i].is_finite()
+        && x.rho_dot.0[i].is_finite()
+        && x.r_l.iter().all(|a| a.0[i].is_finite())
+        && v(&x.omega_l)
+        && x.r_pl.iter().all(|a| a.0[i].is_finite())
+        && v(&x.omega_pl)
+        && v(&x.s)
+        && v(&x.s_dot)
+}
+
+/// Write lane `i` of a lane state into `out`.
+#[inline(always)]
+fn scatter_state_into<const L: usize>(x: &StateOf<Lanes<L>>, i: usize, out: &mut State) {
+    let v = |out: &mut Vector3<f64>, v: &Vector3<Lanes<L>>| {
+        for r in 0..3 {
+            out[r] = v[r].0[i];
+        }
+    };
+    out.rho = x.rho.0[i];
+    out.rho_dot = x.rho_dot.0[i];
+    for k in 0..9 {
+        out.r_l[k] = x.r_l[k].0[i];
+        out.r_pl[k] = x.r_pl[k].0[i];
     }
+    v(&mut out.omega_l, &x.omega_l);
+    v(&mut out.omega_pl, &x.omega_pl);
+    v(&mut out.s, &x.s);
+    v(&mut out.s_dot, &x.s_dot);
+}
+
+/// Lane `i` of a lane state, as a scalar state.
+#[cfg(test)]
+pub(crate) fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
+    let mut out = State::at_rest(0.0, Matrix3::zeros(), Matrix3::zeros(), Vector3::zeros());
+    scatter_state_into(x, i, &mut out);
+    out
 }
 
 /// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES` if `lanes`
@@ -594,7 +676,7 @@ impl BatchEnv {
         let slot = &mut self.slots[i];
         slot.state = *state;
         slot.scales = [1.0; 4];
-        start_episode(&self.config, slot, &self.config.params, &mut self.outputs[i]);
+        start_episode(&self.config, slot, &mut self.outputs[i]);
         Ok(())
     }
 

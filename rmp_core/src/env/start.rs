@@ -3,8 +3,9 @@
 //! generator, in a fixed order, so that a seed fixes the episode.
 
 use crate::env::EnvConfig;
+use crate::lanes::Real;
 use crate::math::axis_angle;
-use crate::model::{Model, Params, State, cardan_attitude, solve_spd3};
+use crate::model::{Inertial, Model, Params, State, cardan_attitude, solve_spd3};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -61,6 +62,29 @@ pub fn scaled_params(nominal: &Params, scales: &[f64; 4]) -> Params {
     p.j_l0 *= scales[2];
     p.j_p0 *= scales[3];
     p
+}
+
+/// The inertial parameters of `T::LANES` episodes, lane `i` with the scales
+/// `scales[i]`: lane by lane exactly `scaled_params(nominal, scales[i]).inertial()`,
+/// without building the [`Params`].
+#[inline(always)]
+pub(crate) fn scaled_inertial<T: Real>(nominal: &Params, scales: &[&[f64; 4]]) -> Inertial<T> {
+    debug_assert_eq!(scales.len(), T::LANES);
+    let lanes = |value: f64, k: usize| {
+        let mut x = T::zero();
+        for (i, s) in scales.iter().enumerate() {
+            x.set_lane(i, value * s[k]); // × 1.0 (nominal) is exact
+        }
+        x
+    };
+    Inertial {
+        m_l: lanes(nominal.m_l, 0),
+        j_l0: nominal.j_l0.map(|v| lanes(v, 2)),
+        m_p: lanes(nominal.m_p, 1),
+        j_p0: nominal.j_p0.map(|v| lanes(v, 3)),
+        d: nominal.d.map(T::splat),
+        g: T::splat(nominal.g),
+    }
 }
 
 /// A start state from [`crate::env::StartDistribution`]: tilt uniform in
@@ -130,4 +154,31 @@ pub fn apply_push(params: &Params, model: Model, x: &mut State, impulse: &Vector
     x.rho_dot += j.z / params.total_mass();
     x.omega_l += d_omega;
     x.omega_pl -= x.r_pl.tr_mul(&d_omega);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::Lanes;
+
+    #[test]
+    fn scaled_inertial_is_the_scaled_params_lane_by_lane() {
+        let nominal = Params::default();
+        let scales = [[1.0; 4], [1.1, 0.9, 1.2, 0.85], [0.8, 1.2, 0.95, 1.05], [1.0, 1.0, 1.0, 1.13]];
+        let lanes: Inertial<Lanes<4>> =
+            scaled_inertial(&nominal, &[&scales[0], &scales[1], &scales[2], &scales[3]]);
+        for (i, s) in scales.iter().enumerate() {
+            let want = scaled_params(&nominal, s).inertial();
+            let got: Inertial<f64> = scaled_inertial(&nominal, &[s]);
+            assert_eq!(got, want);
+            assert_eq!(lanes.m_l.0[i], want.m_l);
+            assert_eq!(lanes.m_p.0[i], want.m_p);
+            assert_eq!(lanes.g.0[i], want.g);
+            for k in 0..9 {
+                assert_eq!(lanes.j_l0[k].0[i], want.j_l0[k]);
+                assert_eq!(lanes.j_p0[k].0[i], want.j_p0[k]);
+                assert_eq!(lanes.d[k].0[i], want.d[k]);
+            }
+        }
+    }
 }

@@ -2,7 +2,8 @@
 //! identity `dE/dt = f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL` (NOTES.md) is the
 //! strongest single check of the equations of motion.
 
-use crate::model::{Input, Model, Params, State};
+use crate::lanes::Real;
+use crate::model::{Inertial, Input, Model, Params, State, StateOf};
 
 /// Kinetic energy `T` of the Lagrangian (8):
 /// `½ m ρ̇² + ½ Ω_Lᵀ J_L(ρ) Ω_L + ½ Ω_Pᵀ J_P(s) Ω_P + m_p ṡᵀ ṡ`.
@@ -17,11 +18,18 @@ use crate::model::{Input, Model, Params, State};
 /// assert!((kinetic_energy(&p, &x) - 2.0 * p.total_mass()).abs() < 1e-12);
 /// ```
 pub fn kinetic_energy(params: &Params, state: &State) -> f64 {
-    let omega_p = state.omega_p();
-    0.5 * params.total_mass() * state.rho_dot * state.rho_dot
-        + 0.5 * state.omega_l.dot(&(params.j_l(state.rho) * state.omega_l))
-        + 0.5 * omega_p.dot(&(params.j_p(&state.s) * omega_p))
-        + params.m_p * state.s_dot.norm_squared()
+    kinetic_energy_of(&params.inertial(), state)
+}
+
+/// [`kinetic_energy`] over any scalar (the batch evaluates it for four envs at once).
+#[inline(always)]
+pub fn kinetic_energy_of<T: Real>(params: &Inertial<T>, state: &StateOf<T>) -> T {
+    let half = T::splat(0.5);
+    let omega_p = state.omega_pl + state.r_pl.tr_mul(&state.omega_l); // eq. (4)
+    half * params.total_mass() * state.rho_dot * state.rho_dot
+        + half * state.omega_l.dot(&(params.j_l(state.rho) * state.omega_l))
+        + half * omega_p.dot(&(params.j_p(&state.s) * omega_p))
+        + params.m_p * state.s_dot.dot(&state.s_dot)
 }
 
 /// Gravitational potential energy `V = −m g ρ e3ᵀ Γ_L` (eq. 7), zero at the ankle height.
@@ -36,7 +44,14 @@ pub fn kinetic_energy(params: &Params, state: &State) -> f64 {
 /// assert!((potential_energy(&p, &hanging) + p.total_mass() * p.g * 0.35).abs() < 1e-12);
 /// ```
 pub fn potential_energy(params: &Params, state: &State) -> f64 {
-    -params.total_mass() * params.g * state.rho * state.gamma_l().z
+    potential_energy_of(&params.inertial(), state)
+}
+
+/// [`potential_energy`] over any scalar.
+#[inline(always)]
+pub fn potential_energy_of<T: Real>(params: &Inertial<T>, state: &StateOf<T>) -> T {
+    // e3ᵀ Γ_L = (R_L)₃₃
+    -(params.total_mass() * params.g * state.rho * state.r_l[(2, 2)])
 }
 
 /// Total mechanical energy `E = T + V`.

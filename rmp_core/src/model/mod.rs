@@ -9,6 +9,6 @@ pub(crate) use dynamics::solve_spd3;
 pub use dynamics::{
     Derivative, DerivativeOf, Model, cardan_angles, cardan_attitude, cardan_beta, derivative, derivative_of,
 };
-pub use energy::{energy, kinetic_energy, potential_energy, power};
+pub use energy::{energy, kinetic_energy, kinetic_energy_of, potential_energy, potential_energy_of, power};
 pub use params::{Inertial, Params};
-pub use state::{Input, InputOf, State, StateOf};
+pub use state::{Input, InputOf, State, StateOf, tilt_of};

@@ -2,6 +2,7 @@
 //! the inputs `(f_L, τ_L, u_s)` of Proposition 1.
 
 use crate::error::{self, Result};
+use crate::lanes::Real;
 use crate::math::{self, ROTATION_TOL};
 use crate::model::Params;
 use nalgebra::{Matrix3, Scalar, Vector3};
@@ -91,6 +92,8 @@ impl State {
 
     /// Tilt of the leg from upright, `Φ = arccos(−e3ᵀ Γ_L)` (Fig. 6), in radians,
     /// evaluated as `atan2(‖Γ_L × e3‖, −e3ᵀ Γ_L)`, which keeps full precision near 0.
+    /// (`‖Γ_L × e3‖ = √(Γ1² + Γ2²)` needs no `hypot`: `|Γ_L| = 1`, so nothing overflows,
+    /// and only a tilt below 1e-154 rad could underflow, to 0.)
     ///
     /// # Example
     /// ```
@@ -99,8 +102,7 @@ impl State {
     /// ```
     #[inline]
     pub fn tilt(&self) -> f64 {
-        let g = self.gamma_l();
-        g.x.hypot(g.y).atan2(-g.z)
+        tilt_of(self)
     }
 
     /// Whether every component is finite.
@@ -246,4 +248,12 @@ impl Input {
     pub fn from_array(a: &[f64; 7]) -> Self {
         Self { f_l: a[0], tau_l: Vector3::new(a[1], a[2], a[3]), u_s: Vector3::new(a[4], a[5], a[6]) }
     }
+}
+
+/// [`State::tilt`] over any scalar: the square root is IEEE-exact in every lane and
+/// `atan2` goes lane by lane through the same libm call.
+#[inline(always)]
+pub fn tilt_of<T: Real>(state: &StateOf<T>) -> T {
+    let (x, y, z) = (state.r_l[(2, 0)], state.r_l[(2, 1)], state.r_l[(2, 2)]); // Γ_L
+    (x * x + y * y).map(f64::sqrt).zip_map(-z, f64::atan2)
 }
