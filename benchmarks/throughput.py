@@ -14,6 +14,12 @@ physics steps of 0.01 s) for the RMP implementations, one ``step`` for the Gymna
 envs. Also PPO frames per second with ``RMPVecEnv`` against a ``DummyVecEnv`` of single
 envs, and the share of PPO wall time spent in the environment.
 
+Then three short sections: the Rust batch at N = 4096 on 1 thread for every batch
+kernel this CPU runs (``BatchEnv.supported_kernels()``); how close that comes to the
+core's peak f64 rate, from the exact flop count of an env-step's integration
+(``cargo run --release --example flop_count``); and the issue's throughput targets,
+each against its measured figure.
+
 Writes ``results/throughput.md`` and ``results/throughput.png`` (log-log).
 """
 
@@ -22,7 +28,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import re
+import shutil
 import statistics
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,16 +39,100 @@ from pathlib import Path
 import numpy as np
 
 SIZES = [1, 16, 256, 4096, 65536]
+# The batch size and thread count of the kernels table, the machine-limit section and the
+# per-core targets.
+KERNEL_N = 4096
+ROOT = Path(__file__).resolve().parents[1]
+FLOP_KEY = "flops_per_env_step_integration"
+
+
+def cpuinfo_text() -> str:
+    try:
+        return Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return ""
+
+
+def cpuinfo_field(text: str, field: str) -> str | None:
+    """The first ``field : value`` of /proc/cpuinfo text."""
+    for line in text.splitlines():
+        key, _, value = line.partition(":")
+        if key.strip() == field:
+            return value.strip()
+    return None
 
 
 def cpu_name() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+    return cpuinfo_field(cpuinfo_text(), "model name") or platform.processor() or "unknown CPU"
+
+
+def nominal_ghz(text: str) -> tuple[float | None, str]:
+    """The core clock in GHz and where it came from: the ``@ x.xxGHz`` of the model
+    name if there is one, else ``cpu MHz`` (the clock the kernel reports, which under a
+    hypervisor is usually the nominal one), else unknown."""
+    m = re.search(r"@\s*([0-9.]+)\s*GHz", cpuinfo_field(text, "model name") or "")
+    if m:
+        return float(m.group(1)), "the model name's nominal clock"
+    mhz = cpuinfo_field(text, "cpu MHz")
+    if mhz:
+        try:
+            return float(mhz) / 1000.0, "/proc/cpuinfo `cpu MHz`"
+        except ValueError:
+            pass
+    return None, "unknown"
+
+
+def peak_rates(flags: set[str]) -> list[tuple[str, int]]:
+    """f64 flops per cycle per core for the widest SIMD our batch kernels use that the
+    CPU has (the ``lanes_avx2`` kernel needs AVX2 and FMA, ``lanes`` is the x86-64 SSE2
+    baseline), assuming two vector FP ports: AVX2 + FMA 2 × 4 lanes × 2; AVX2 without FMA
+    (what our code runs: Rust never contracts a·b + c) 2 × 4; SSE2 2 × 2."""
+    if "avx2" in flags and "fma" in flags:
+        return [("AVX2 + FMA: 2 FMA ports × 4 lanes × 2", 16), ("AVX2 without FMA: 2 × 4", 8)]
+    if "sse2" in flags:
+        return [("SSE2, no FMA: 2 ports × 2 lanes", 4)]
+    return []
+
+
+def flops_per_env_step() -> tuple[int | None, str]:
+    """Flops of one env-step's integration from ``examples/flop_count.rs``, and how they
+    were obtained (or why not): the built example if it is newer than the sources, else
+    ``cargo run``, else the built example even if older; ``None`` if none of these works."""
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    exe = target / "release" / "examples" / ("flop_count.exe" if os.name == "nt" else "flop_count")
+    sources = [ROOT / "rmp_core" / "examples" / "flop_count.rs"]
+    sources += list((ROOT / "rmp_core" / "src").rglob("*.rs"))
+    newest = max((p.stat().st_mtime for p in sources if p.exists()), default=0.0)
+    tries: list[list[str]] = []
+    if exe.exists() and exe.stat().st_mtime >= newest:
+        tries.append([str(exe)])
+    cargo = shutil.which("cargo")
+    if cargo:
+        tries.append([cargo, "run", "--release", "-q", "--example", "flop_count"])
+    if exe.exists() and [str(exe)] not in tries:
+        tries.append([str(exe)])  # older than the sources, but better than nothing
+    if not tries:
+        return None, (
+            "cargo is not on PATH and there is no built example "
+            f"({exe}); build it with `cargo build --release --example flop_count`"
+        )
+    errors = []
+    for cmd in tries:
+        try:
+            run = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1200)
+        except (OSError, subprocess.SubprocessError) as e:
+            errors.append(f"`{' '.join(cmd)}`: {e}")
+            continue
+        m = re.search(rf"^{FLOP_KEY}=(\d+)\s*$", run.stdout, re.MULTILINE)
+        if run.returncode == 0 and m:
+            shown = exe.relative_to(ROOT) if exe.is_relative_to(ROOT) else exe
+            how = "`cargo run --release --example flop_count`" if cmd[0] == cargo else f"`{shown}`"
+            if cmd[0] != cargo and exe.stat().st_mtime < newest:
+                how += " (built before the latest source change)"
+            return int(m.group(1)), how
+        tail = (run.stderr or run.stdout).strip().splitlines()[-1:] or ["no output"]
+        errors.append(f"`{' '.join(cmd)}` exited {run.returncode}: {tail[0]}")
+    return None, "; ".join(errors)
 
 
 def measure(
@@ -72,6 +165,22 @@ def bench_core(n: int, threads: int):
     core = _rmp_gym.BatchEnv(None, n, 0, "next_step", threads)
     a = actions_for(n)
     return lambda: core.step(a)
+
+
+def bench_kernel(n: int, threads: int, kernel: str):
+    """``bench_core`` with the batch kernel set to ``kernel``."""
+    from rmp_gym import _rmp_gym
+
+    core = _rmp_gym.BatchEnv(None, n, 0, "next_step", threads)
+    core.kernel = kernel
+    a = actions_for(n)
+    return lambda: core.step(a)
+
+
+def default_kernel() -> str:
+    from rmp_gym import _rmp_gym
+
+    return _rmp_gym.BatchEnv(None, 1, 0, "next_step", 1).kernel
 
 
 def bench_vector(n: int, threads: int):
@@ -212,6 +321,128 @@ def ppo_fps(total: int, n_envs: int) -> list[tuple[str, float, float]]:
     return rows
 
 
+Rates = tuple[float, float, float]
+Results = list[tuple[str, int, int, Rates]]
+CORE = "Rust batch (bindings)"
+
+
+def lookup(results: Results, name: str, threads: int, n: int) -> float | None:
+    """The median env-steps/s of ``name`` at ``threads`` and ``n``, if it was measured."""
+    for nm, t, size, (med, _, _) in results:
+        if (nm, t, size) == (name, threads, n):
+            return med
+    return None
+
+
+def kernel_lines(kernels: list[tuple[str, Rates]], default: str) -> list[str]:
+    """The kernels table: one row per kernel, speed-up against ``scalar``."""
+    scalar = dict(kernels).get("scalar")
+    lines = [
+        f"Batch kernels: the Rust batch through the bindings, N = {KERNEL_N}, 1 thread "
+        f"(`BatchEnv.kernel`; the default here is `{default}`, the best this CPU runs):",
+        "",
+        "| kernel | env-steps/s (median) | min | max | speed-up vs scalar |",
+        "|---|---|---|---|---|",
+    ]
+    for name, (med, lo, hi) in kernels:
+        up = f"{med / scalar[0]:.2f}×" if scalar else "n/a"
+        lines.append(f"| {name} | {med:,.0f} | {lo:,.0f} | {hi:,.0f} | {up} |")
+    return lines
+
+
+def limit_lines(
+    flops: int | None,
+    how: str,
+    rate: float | None,
+    default: str,
+    kernels: list[tuple[str, Rates]],
+    cpuinfo: str,
+) -> list[str]:
+    """Achieved GFLOP/s per core (integration flops × env-steps/s) against the peak."""
+    head = [f"How close to the machine's limit (1 core, N = {KERNEL_N}):", ""]
+    if flops is None:
+        return [*head, f"Not computed: no flop count ({how})."]
+    ghz, ghz_from = nominal_ghz(cpuinfo)
+    flags = set((cpuinfo_field(cpuinfo, "flags") or "").split())
+    peaks = peak_rates(flags)
+    lines = [
+        *head,
+        "| quantity | value | of peak ("
+        + (", ".join(f"{c} flops/cycle" for _, c in peaks) or "unknown: not x86-64")
+        + ") |",
+        "|---|---|---|",
+        f"| flops per env-step, integration only ({how}) | {flops:,} | |",
+    ]
+    achieved = [(f"Rust batch, kernel `{default}` (the main table)", rate)]
+    achieved += [(f"kernel `{name}`", med) for name, (med, _, _) in kernels]
+    for label, steps in achieved:
+        if steps is None:
+            continue
+        gflops = flops * steps / 1e9
+        share = " / ".join(f"{100 * gflops / (c * ghz):.0f} %" for _, c in peaks) if ghz else ""
+        lines.append(f"| {label}: {steps:,.0f} env-steps/s | {gflops:.2f} GFLOP/s | {share} |")
+    if ghz:
+        for label, c in peaks:
+            lines.append(
+                f"| peak, {label} = {c} flops/cycle × {ghz:.2f} GHz | {c * ghz:.1f} GFLOP/s | |"
+            )
+    wider = " The CPU also has AVX-512, which no kernel of ours uses." if "avx512f" in flags else ""
+    lines += [
+        "",
+        f"Assumptions: the clock is {ghz_from} ({f'{ghz:.2f} GHz' if ghz else 'unknown'}), "
+        "no turbo; two vector floating-point ports per core, each issuing one f64 add, "
+        "multiply or FMA per cycle on every lane (4 lanes for AVX2, 2 for SSE2); every "
+        "counted add, subtract, multiply and divide is one flop (a divide costs far more), "
+        "multiplications by nalgebra's constant one are not counted (the compiler folds "
+        "them), negations neither. Our code never emits FMA (Rust does not contract "
+        "a·b + c), so the no-FMA rate is its real ceiling. The env-step's time also covers "
+        "the action and observation conversion, the reward, resets and the bindings' "
+        "copies, whose flops are not counted: the share is a lower bound for the "
+        f"integrator alone.{wider}",
+    ]
+    return lines
+
+
+def target_rows(results: Results) -> list[tuple[str, str, str]]:
+    """The issue's throughput targets: (target, measured, met), ``n/a`` where a figure is
+    missing (an implementation skipped for want of its package)."""
+    n = KERNEL_N
+    rows: list[tuple[str, str, str]] = []
+
+    def add(target: str, measured: str | None, met: bool) -> None:
+        rows.append((target, measured or "n/a", ("yes" if met else "no") if measured else "n/a"))
+
+    for threads, goal in ((1, 2_000_000), (2, 3_500_000)):
+        v = lookup(results, CORE, threads, n)
+        per = "per core, 1 thread" if threads == 1 else "2 threads"
+        target = f"Rust batch ≥ {goal:,} env-steps/s ({per}, N = {n})"
+        add(target, v and f"{v:,.0f}", bool(v and v >= goal))
+    for threads in (1, 2):
+        v, c = lookup(results, "RMPBalanceVectorEnv", threads, n), lookup(results, CORE, threads, n)
+        target = (
+            f"RMPBalanceVectorEnv step within 10 % of the Rust batch step ({threads} thr, N = {n})"
+        )
+        slower = v and c and f"{100 * (1 - v / c):.1f} % slower"
+        add(target, slower, bool(v and c and v >= 0.9 * c))
+    c = lookup(results, CORE, 1, n)
+    for peer, factor in (("numpy peer", 15), ("MuJoCo rollout", 40)):
+        v = lookup(results, peer, 1, n)
+        target = f"Rust batch ≥ {factor}× the {peer} per core (1 thread, N = {n})"
+        add(target, v and c and f"{c / v:.1f}×", bool(v and c and c >= factor * v))
+    v = lookup(results, "gymnasium.make RMPBalance-v0", 1, 1)
+    add("single gymnasium.make env ≥ 80,000 steps/s", v and f"{v:,.0f}", bool(v and v >= 80_000))
+    for target in ("zero allocations per step and reset", "≤ 512 B of state per env"):
+        rows.append((target, "checked by test no_alloc (rmp_core/tests/no_alloc.rs)", "by test"))
+    return rows
+
+
+def target_lines(results: Results) -> list[str]:
+    lines = ["Targets (medians from the tables above):", "", "| target | measured | met |"]
+    lines.append("|---|---|---|")
+    lines += [f"| {t} | {m} | {ok} |" for t, m, ok in target_rows(results)]
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--quick", action="store_true", help="N up to 4096, fewer repeats")
@@ -231,7 +462,10 @@ def main(argv: list[str] | None = None) -> None:
         "CartPoleVectorEnv": bench_cartpole,
     }
     singles = {"gymnasium.make RMPBalance-v0": bench_single, "Pendulum-v1": bench_pendulum}
-    results: list[tuple[str, int, int, tuple[float, float, float]]] = []
+    # The flop count first: it may build the example, which must not overlap the timings.
+    flops, flops_how = flops_per_env_step()
+    print(f"{FLOP_KEY}: {flops if flops is not None else 'unavailable'} ({flops_how})")
+    results: Results = []
     for name, fn in impls.items():
         for threads in (1, 2):
             if threads == 2 and name in ("numpy peer", "CartPoleVectorEnv"):
@@ -259,6 +493,13 @@ def main(argv: list[str] | None = None) -> None:
         med, lo, hi = measure(fn(1, 1), 1, repeats, args.min_time)
         results.append((name, 1, 1, (med, lo, hi)))
         print(f"{name:28s} threads=1 N=     1: {med:12,.0f} env-steps/s")
+    from rmp_gym import _rmp_gym
+
+    kernels: list[tuple[str, Rates]] = []
+    for kernel in _rmp_gym.BatchEnv.supported_kernels():
+        rates = measure(bench_kernel(KERNEL_N, 1, kernel), KERNEL_N, repeats, args.min_time)
+        kernels.append((kernel, rates))
+        print(f"kernel {kernel:21s} threads=1 N={KERNEL_N:6d}: {rates[0]:12,.0f} env-steps/s")
     ppo = ppo_fps(args.ppo_steps // (4 if args.quick else 1), 16)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -279,6 +520,11 @@ def main(argv: list[str] | None = None) -> None:
         "|---|---|---|",
     ]
     lines += [f"| {name} | {fps:,.0f} | {100 * share:.1f} % |" for name, fps, share in ppo]
+    default = default_kernel()
+    core_rate = lookup(results, CORE, 1, KERNEL_N)
+    lines += ["", *kernel_lines(kernels, default), ""]
+    lines += [*limit_lines(flops, flops_how, core_rate, default, kernels, cpuinfo_text()), ""]
+    lines += target_lines(results)
     (out / "throughput.md").write_text("\n".join(lines) + "\n")
 
     import matplotlib
