@@ -390,11 +390,14 @@ def limit_lines(
     lines += [
         "",
         f"Assumptions: the clock is {ghz_from} ({f'{ghz:.2f} GHz' if ghz else 'unknown'}), "
-        "no turbo; two vector floating-point ports per core, each issuing one f64 add, "
+        "no turbo (a core that runs faster has a higher peak and a lower share); two "
+        "vector floating-point ports per core, each issuing one f64 add, "
         "multiply or FMA per cycle on every lane (4 lanes for AVX2, 2 for SSE2); every "
         "counted add, subtract, multiply and divide is one flop (a divide costs far more), "
         "multiplications by nalgebra's constant one are not counted (the compiler folds "
-        "them), negations neither. Our code never emits FMA (Rust does not contract "
+        "them), negations neither. The count is of the source's operations: the compiler "
+        "may merge repeated subexpressions (e.g. `b·x·y` twice in the SO(3) exponential), "
+        "so a few per cent fewer may run. Our code never emits FMA (Rust does not contract "
         "a·b + c), so the no-FMA rate is its real ceiling. The env-step's time also covers "
         "the action and observation conversion, the reward, resets and the bindings' "
         "copies, whose flops are not counted: the share is a lower bound for the "

@@ -30,6 +30,10 @@
 //!   `a` and one of `b`), `dexp⁻¹` does `√, sin, cos` and 6 flops (one write of `c`); the
 //!   lane writes tell the two apart and the uncounted flops are printed from that.
 //! * Negations are sign flips (a bitwise xor), shown but not included in "flops".
+//! * The count is of the operations the source asks for. The compiler may merge repeated
+//!   subexpressions (`b·x·y` appears twice in `so3_exp_of`, the parameter-only
+//!   `total_mass` in every `derivative_of`), so the executed count can be a few per cent
+//!   lower; it never adds operations (no contraction into FMA, no reassociation).
 
 use nalgebra::{Matrix3, Vector3};
 use num_traits::{One, Zero};
