@@ -2,11 +2,11 @@
 
 use crate::convert;
 use crate::errors::{guard, invalid};
+use crate::outputs::{Columns, ResetResult, StepResult};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, EnvOutput, Kernel, OBS_DIM, StepInfo, Termination};
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, Kernel, Termination};
 
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
     match mode {
@@ -22,48 +22,6 @@ fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
 pub struct PyBatchEnv {
     inner: BatchEnv,
 }
-
-fn obs_array<'py>(
-    py: Python<'py>,
-    outs: &[EnvOutput],
-    pick: impl Fn(&EnvOutput) -> &[f32; OBS_DIM],
-) -> Bound<'py, PyArray2<f32>> {
-    let mut v = Vec::with_capacity(outs.len() * OBS_DIM);
-    for o in outs {
-        v.extend_from_slice(pick(o));
-    }
-    Array2::from_shape_vec((outs.len(), OBS_DIM), v).expect("shape matches").into_pyarray(py)
-}
-
-fn column<'py, T: numpy::Element>(
-    py: Python<'py>,
-    outs: &[EnvOutput],
-    f: impl Fn(&EnvOutput) -> T,
-) -> Bound<'py, PyArray1<T>> {
-    PyArray1::from_vec(py, outs.iter().map(f).collect())
-}
-
-fn info_dict<'py>(
-    py: Python<'py>,
-    outs: &[EnvOutput],
-    pick: impl Fn(&EnvOutput) -> &StepInfo,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("tilt_deg", column(py, outs, |o| pick(o).tilt_deg))?;
-    d.set_item("lyapunov", column(py, outs, |o| pick(o).lyapunov))?;
-    d.set_item("energy", column(py, outs, |o| pick(o).energy))?;
-    d.set_item("is_success", column(py, outs, |o| pick(o).is_success))?;
-    d.set_item("reason", column(py, outs, |o| pick(o).reason as u8))?;
-    Ok(d)
-}
-
-type StepResult<'py> = (
-    Bound<'py, PyArray2<f32>>,
-    Bound<'py, PyArray1<f32>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyDict>,
-);
 
 #[pymethods]
 impl PyBatchEnv {
@@ -137,11 +95,10 @@ impl PyBatchEnv {
         py: Python<'py>,
         seeds: Option<Vec<Option<u64>>>,
         mask: Option<PyReadonlyArray1<'py, bool>>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
+    ) -> PyResult<ResetResult<'py>> {
         let mask_vec: Option<Vec<bool>> = mask.map(|m| m.as_array().to_vec());
         guard(|| self.inner.reset(seeds.as_deref(), mask_vec.as_deref()))?;
-        let outs = self.inner.outputs();
-        Ok((obs_array(py, outs, |o| &o.obs), info_dict(py, outs, |o| &o.info)?))
+        Columns::gather(self.inner.outputs(), false).into_reset(py)
     }
 
     /// Start env `index` from the flat 32-value state (validated).
@@ -150,11 +107,10 @@ impl PyBatchEnv {
         py: Python<'py>,
         index: usize,
         state: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
+    ) -> PyResult<ResetResult<'py>> {
         let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
         guard(|| self.inner.reset_to_state(index, &x))?;
-        let outs = self.inner.outputs();
-        Ok((obs_array(py, outs, |o| &o.obs), info_dict(py, outs, |o| &o.info)?))
+        Columns::gather(self.inner.outputs(), false).into_reset(py)
     }
 
     /// Step every env with its row of `actions` (`N × 7` float32). Returns
@@ -174,21 +130,11 @@ impl PyBatchEnv {
         }
         let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
         let inner = &mut self.inner;
-        py.detach(|| guard(|| inner.step(a)))?;
-        let outs = self.inner.outputs();
-        let info = info_dict(py, outs, |o| &o.info)?;
-        if self.inner.autoreset() == AutoresetMode::SameStep {
-            info.set_item("has_final", column(py, outs, |o| o.has_final))?;
-            info.set_item("final_obs", obs_array(py, outs, |o| &o.final_obs))?;
-            info.set_item("final_info", info_dict(py, outs, |o| &o.final_info)?)?;
-        }
-        Ok((
-            obs_array(py, outs, |o| &o.obs),
-            column(py, outs, |o| o.reward),
-            column(py, outs, |o| o.terminated),
-            column(py, outs, |o| o.truncated),
-            info,
-        ))
+        let same_step = inner.autoreset() == AutoresetMode::SameStep;
+        // Step and gather the columns with the GIL released.
+        let columns =
+            py.detach(|| guard(|| inner.step(a)).map(|()| Columns::gather(inner.outputs(), same_step)))?;
+        columns.into_step(py)
     }
 
     /// The current states, `N × 32` float64 (see `physics` for the layout).

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 mod convert;
 mod env;
 mod errors;
+mod outputs;
 mod physics;
 
 /// The compiled core of `rmp_gym`.
