@@ -2,7 +2,7 @@
 //!
 //! * [`Integrator::Rkmk4`]: the fourth-order Runge–Kutta–Munthe-Kaas method. Each
 //!   rotation is advanced as `R ← R exp(Θ^×)`, with `Θ` built in the Lie algebra
-//!   from stage rates corrected by [`dexp_inv`]; the Euclidean part takes the classical
+//!   from stage rates corrected by [`crate::math::dexp_inv`]; the Euclidean part takes the classical
 //!   RK4 weights. Rotations stay on SO(3) to round-off with no re-orthonormalisation.
 //! * [`Integrator::Rk4`]: classical RK4 on the nine entries of each rotation matrix,
 //!   the non-geometric comparison: its rotations drift off SO(3) at `O(h⁴)` per unit time.

@@ -83,8 +83,10 @@ impl Real for f64 {
     }
 }
 
-/// `L` independent `f64`s with element-wise arithmetic (which LLVM compiles to SIMD
-/// instructions: SSE2 on the x86-64 baseline, AVX/AVX-512 where enabled).
+/// `L` independent `f64`s with element-wise arithmetic, which LLVM compiles to SIMD
+/// instructions: SSE2 on the x86-64 baseline (two instructions per `Lanes<4>` operation),
+/// one AVX2 instruction in the batch's run-time-selected AVX2 kernel
+/// ([`crate::env::Kernel`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const L: usize>(pub [f64; L]);
 
