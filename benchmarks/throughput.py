@@ -3,7 +3,7 @@
     python -m benchmarks.throughput                  # full table, ~10 minutes on 2 cores
     python -m benchmarks.throughput --quick          # smaller N and fewer repeats
 
-Env-steps per second (median of repeats, with min and max) at N = 1, 16, 256, 4096,
+Env-steps per second (median of interleaved repeats, with min and max) at N = 1, 16, 256, 4096,
 65536 and 1 and 2 threads for: the Rust batch step called through the bindings
 (``BatchEnv.step``, arrays in and out), ``RMPBalanceVectorEnv.step``,
 ``rmp_gym.sb3.RMPVecEnv.step``, the single ``gymnasium.make("RMPBalance-v0")`` env, the
@@ -135,23 +135,48 @@ def flops_per_env_step() -> tuple[int | None, str]:
     return None, "; ".join(errors)
 
 
+def calls_for(step: Callable[[], None], min_time: float) -> int:
+    """Warm ``step`` up (thread pools, caches) and return how many calls fill ``min_time``."""
+    step()
+    t0 = time.perf_counter()
+    step()
+    per_call = max(time.perf_counter() - t0, 1e-7)
+    return max(1, int(min_time / per_call))
+
+
+def rate_of(step: Callable[[], None], n: int, calls: int) -> float:
+    """Env-steps/s of ``calls`` calls of ``step``, each advancing ``n`` envs."""
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        step()
+    return calls * n / (time.perf_counter() - t0)
+
+
+def stats(rates: list[float]) -> tuple[float, float, float]:
+    return statistics.median(rates), min(rates), max(rates)
+
+
 def measure(
     step: Callable[[], None], n: int, repeats: int, min_time: float
 ) -> tuple[float, float, float]:
     """Env-steps/s of ``step`` (which advances ``n`` envs once): each repeat runs as many
     calls as fill ``min_time``; returns (median, min, max) over the repeats."""
-    step()  # warm up (thread pools, caches)
-    t0 = time.perf_counter()
-    step()
-    per_call = max(time.perf_counter() - t0, 1e-7)
-    calls = max(1, int(min_time / per_call))
-    rates = []
+    calls = calls_for(step, min_time)
+    return stats([rate_of(step, n, calls) for _ in range(repeats)])
+
+
+def measure_together(
+    steps: dict[str, tuple[Callable[[], None], int]], repeats: int, min_time: float
+) -> dict[str, tuple[float, float, float]]:
+    """:func:`measure` for several implementations at once, interleaved: every repeat
+    times each implementation in turn, so that load from other jobs on a shared machine
+    falls on all of them alike and their ratios stay meaningful."""
+    calls = {name: calls_for(step, min_time) for name, (step, _) in steps.items()}
+    rates: dict[str, list[float]] = {name: [] for name in steps}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            step()
-        rates.append(calls * n / (time.perf_counter() - t0))
-    return statistics.median(rates), min(rates), max(rates)
+        for name, (step, n) in steps.items():
+            rates[name].append(rate_of(step, n, calls[name]))
+    return {name: stats(r) for name, r in rates.items()}
 
 
 def actions_for(n: int) -> np.ndarray:
@@ -469,38 +494,44 @@ def main(argv: list[str] | None = None) -> None:
     flops, flops_how = flops_per_env_step()
     print(f"{FLOP_KEY}: {flops if flops is not None else 'unavailable'} ({flops_how})")
     results: Results = []
-    for name, fn in impls.items():
-        for threads in (1, 2):
-            if threads == 2 and name in ("numpy peer", "CartPoleVectorEnv"):
-                continue  # single-threaded by construction
-            for n in sizes:
-                if name == "numpy peer" and n > 4096 and args.quick:
+    skipped: set[str] = set()
+    single_threaded = ("numpy peer", "CartPoleVectorEnv")
+    for threads in (1, 2):
+        for n in sizes:
+            steps: dict[str, tuple[Callable[[], None], int]] = {}
+            for name, fn in impls.items():
+                if name in skipped or (threads == 2 and name in single_threaded):
                     continue
                 try:
                     if name == "MuJoCo rollout":
                         horizon = 2 if n >= 65536 else 20 if n >= 4096 else 100
-                        step = bench_mujoco(n, threads, horizon)
-                        med, lo, hi = measure(step, n * horizon // 2, repeats, args.min_time)
-                        if threads > 1:
-                            import mujoco.rollout
-
-                            mujoco.rollout.shutdown_persistent_pool()
+                        steps[name] = (bench_mujoco(n, threads, horizon), n * horizon // 2)
                     else:
-                        med, lo, hi = measure(fn(n, threads), n, repeats, args.min_time)
+                        steps[name] = (fn(n, threads), n)
                 except ImportError as e:
                     print(f"skip {name}: {e}")
-                    break
-                results.append((name, threads, n, (med, lo, hi)))
-                print(f"{name:28s} threads={threads} N={n:6d}: {med:12,.0f} env-steps/s")
+                    skipped.add(name)
+            for name, rates in measure_together(steps, repeats, args.min_time).items():
+                results.append((name, threads, n, rates))
+                print(f"{name:28s} threads={threads} N={n:6d}: {rates[0]:12,.0f} env-steps/s")
+            if threads > 1 and "MuJoCo rollout" in steps:
+                import mujoco.rollout
+
+                mujoco.rollout.shutdown_persistent_pool()
+            del steps
+    order = list(impls)
+    results.sort(key=lambda r: (order.index(r[0]), r[1], r[2]))
     for name, fn in singles.items():
         med, lo, hi = measure(fn(1, 1), 1, repeats, args.min_time)
         results.append((name, 1, 1, (med, lo, hi)))
         print(f"{name:28s} threads=1 N=     1: {med:12,.0f} env-steps/s")
     from rmp_gym import _rmp_gym
 
+    kernel_steps = {
+        k: (bench_kernel(KERNEL_N, 1, k), KERNEL_N) for k in _rmp_gym.BatchEnv.supported_kernels()
+    }
     kernels: list[tuple[str, Rates]] = []
-    for kernel in _rmp_gym.BatchEnv.supported_kernels():
-        rates = measure(bench_kernel(KERNEL_N, 1, kernel), KERNEL_N, repeats, args.min_time)
+    for kernel, rates in measure_together(kernel_steps, repeats, args.min_time).items():
         kernels.append((kernel, rates))
         print(f"kernel {kernel:21s} threads=1 N={KERNEL_N:6d}: {rates[0]:12,.0f} env-steps/s")
     ppo = ppo_fps(args.ppo_steps // (4 if args.quick else 1), 16)
@@ -509,7 +540,8 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         f"Machine: {cpu_name()}, {os.cpu_count()} logical cores; "
         f"`python -m benchmarks.throughput{' --quick' if args.quick else ''}`, "
-        f"median of {repeats} repeats (min–max).\n",
+        f"median of {repeats} repeats (min–max), interleaved: each repeat times every "
+        "implementation at the same N and thread count in turn.\n",
         "| implementation | threads | N | env-steps/s (median) | min | max |",
         "|---|---|---|---|---|---|",
     ]

@@ -2,11 +2,11 @@
 
 use crate::convert;
 use crate::errors::{guard, invalid};
-use crate::outputs::{Columns, ResetResult, StepResult};
+use crate::outputs::{ResetResult, StepResult, reset_result, step_result};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, Kernel, Termination};
+use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, Kernel, OutputColumns, Termination};
 
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
     match mode {
@@ -98,7 +98,7 @@ impl PyBatchEnv {
     ) -> PyResult<ResetResult<'py>> {
         let mask_vec: Option<Vec<bool>> = mask.map(|m| m.as_array().to_vec());
         guard(|| self.inner.reset(seeds.as_deref(), mask_vec.as_deref()))?;
-        Columns::gather(self.inner.outputs(), false).into_reset(py)
+        reset_result(py, OutputColumns::gather(self.inner.outputs(), false))
     }
 
     /// Start env `index` from the flat 32-value state (validated).
@@ -110,7 +110,7 @@ impl PyBatchEnv {
     ) -> PyResult<ResetResult<'py>> {
         let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
         guard(|| self.inner.reset_to_state(index, &x))?;
-        Columns::gather(self.inner.outputs(), false).into_reset(py)
+        reset_result(py, OutputColumns::gather(self.inner.outputs(), false))
     }
 
     /// Step every env with its row of `actions` (`N × 7` float32). Returns
@@ -131,10 +131,9 @@ impl PyBatchEnv {
         let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
         let inner = &mut self.inner;
         let same_step = inner.autoreset() == AutoresetMode::SameStep;
-        // Step and gather the columns with the GIL released.
-        let columns =
-            py.detach(|| guard(|| inner.step(a)).map(|()| Columns::gather(inner.outputs(), same_step)))?;
-        columns.into_step(py)
+        // Step, and write the columns, with the GIL released.
+        let columns = py.detach(|| guard(|| inner.step_columns(a, same_step)))?;
+        step_result(py, columns)
     }
 
     /// The current states, `N × 32` float64 (see `physics` for the layout).

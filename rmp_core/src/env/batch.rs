@@ -10,6 +10,7 @@
 use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
 use crate::env::action::action_to_input;
+use crate::env::columns::OutputColumns;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
 use crate::env::reward::{Termination, reward_at, success_at, termination};
@@ -704,6 +705,27 @@ impl BatchEnv {
 
     /// Step every env with its row of `actions` (`N × 7`, row-major), after checking them.
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
+        self.step_with(actions, None)
+    }
+
+    /// [`BatchEnv::step`], and the new outputs as columns (with the final observations
+    /// and infos if `finals`), each run of envs written by the thread that stepped it
+    /// while its records are still in cache.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig, OutputColumns};
+    /// let mut env = BatchEnv::new(EnvConfig::default(), 100, 0, AutoresetMode::NextStep, 2).unwrap();
+    /// let c = env.step_columns(&[0.1; 700], false).unwrap();
+    /// assert_eq!(c, OutputColumns::gather(env.outputs(), false));
+    /// ```
+    pub fn step_columns(&mut self, actions: &[f32], finals: bool) -> Result<OutputColumns> {
+        let mut columns = OutputColumns::zeroed(self.num_envs(), finals);
+        self.step_with(actions, Some(&mut columns))?;
+        Ok(columns)
+    }
+
+    fn step_with(&mut self, actions: &[f32], columns: Option<&mut OutputColumns>) -> Result<()> {
         self.check_actions(actions)?;
         let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
         if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
@@ -714,15 +736,27 @@ impl BatchEnv {
             // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
             // an env changes nothing in its result.
             let run = PARALLEL_MIN_ENVS / 2;
-            pool.install(|| {
-                slots
-                    .par_chunks_mut(run)
-                    .zip(outputs.par_chunks_mut(run))
-                    .zip(actions.par_chunks(run * ACT_DIM))
-                    .for_each(|((s, o), a)| step_run(kernel, config, mode, s, a, o))
-            });
+            let runs = slots
+                .par_chunks_mut(run)
+                .zip(outputs.par_chunks_mut(run))
+                .zip(actions.par_chunks(run * ACT_DIM));
+            match columns {
+                None => pool.install(|| runs.for_each(|((s, o), a)| step_run(kernel, config, mode, s, a, o))),
+                Some(c) => {
+                    let chunks = c.chunks_mut(run);
+                    pool.install(|| {
+                        runs.zip(chunks).for_each(|(((s, o), a), mut c)| {
+                            step_run(kernel, config, mode, s, a, o);
+                            c.write(o);
+                        })
+                    })
+                }
+            }
         } else {
             step_run(kernel, config, mode, &mut self.slots, actions, &mut self.outputs);
+            if let Some(c) = columns {
+                c.as_mut().write(&self.outputs);
+            }
         }
         Ok(())
     }

@@ -6,10 +6,12 @@
 //! * [`start`]: start states, domain randomisation and pushes;
 //! * [`reward`]: reward, success and termination;
 //! * [`batch`]: `N` envs reset and stepped together;
+//! * [`columns`]: their outputs as one array per quantity;
 //! * [`kernel`]: the machine code of a batch step (scalar, SIMD lanes, AVX2 lanes).
 
 pub mod action;
 pub mod batch;
+pub mod columns;
 pub mod kernel;
 pub mod observation;
 pub mod reward;
@@ -18,6 +20,7 @@ pub mod start;
 
 pub use action::{action_to_input, expert_actions, input_to_action};
 pub use batch::{AutoresetMode, BatchEnv, EnvOutput, StepInfo};
+pub use columns::{FinalColumns, InfoColumns, OutputColumns};
 pub use kernel::Kernel;
 pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
 pub use reward::{Termination, is_success, reward, termination};
