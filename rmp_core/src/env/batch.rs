@@ -465,29 +465,7 @@ fn step_run_with(
     }
 }
 
-/// [`Kernel::Scalar`].
-fn step_run_scalar(
-    config: &EnvConfig,
-    mode: AutoresetMode,
-    slots: &mut [Slot],
-    actions: &[f32],
-    outs: &mut [EnvOutput],
-) {
-    step_run_with(config, mode, slots, actions, outs, false)
-}
-
-/// [`Kernel::Lanes`].
-fn step_run_lanes(
-    config: &EnvConfig,
-    mode: AutoresetMode,
-    slots: &mut [Slot],
-    actions: &[f32],
-    outs: &mut [EnvOutput],
-) {
-    step_run_with(config, mode, slots, actions, outs, true)
-}
-
-/// [`Kernel::LanesAvx2`]: the same code as [`step_run_lanes`], compiled for AVX2.
+/// [`Kernel::LanesAvx2`]: the code of [`Kernel::Lanes`], compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn step_run_avx2(
@@ -510,7 +488,7 @@ fn step_run(
     outs: &mut [EnvOutput],
 ) {
     match kernel {
-        Kernel::Scalar => step_run_scalar(config, mode, slots, actions, outs),
+        Kernel::Scalar => step_run_with(config, mode, slots, actions, outs, false),
         #[cfg(target_arch = "x86_64")]
         Kernel::LanesAvx2 if Kernel::LanesAvx2.is_supported() => {
             // The one unsafe call of the crate: a function compiled for AVX2 may only run
@@ -522,7 +500,7 @@ fn step_run(
             }
         }
         // `set_kernel` refuses an unsupported kernel, so this arm serves `Lanes` alone.
-        Kernel::Lanes | Kernel::LanesAvx2 => step_run_lanes(config, mode, slots, actions, outs),
+        Kernel::Lanes | Kernel::LanesAvx2 => step_run_with(config, mode, slots, actions, outs, true),
     }
 }
 
