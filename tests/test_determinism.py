@@ -14,6 +14,7 @@ from rmp_gym import RMPBalanceVectorEnv, _rmp_gym
 from rmp_gym.sb3 import RMPVecEnv
 
 SEED = 77
+INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
 MAX_STEPS = 25
 
 # Every random draw in use: start states, domain randomisation, pushes, noise.
@@ -35,8 +36,12 @@ def _actions(n_envs: int, n_steps: int, seed: int = 0) -> np.ndarray:
 def _run_vector(venv: RMPBalanceVectorEnv, seed: int, actions: np.ndarray) -> dict[str, Any]:
     obs, _ = venv.reset(seed=seed)
     out: dict[str, list[Any]] = {"obs": [obs], "reward": [], "term": [], "trunc": [], "x": []}
+    for key in INFO_KEYS:
+        out[key] = []
     for a in actions:
-        obs, reward, terminated, truncated, _ = venv.step(a)
+        obs, reward, terminated, truncated, info = venv.step(a)
+        for key in INFO_KEYS:
+            out[key].append(info[key])
         out["obs"].append(obs)
         out["reward"].append(reward)
         out["term"].append(terminated)

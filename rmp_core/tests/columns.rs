@@ -22,6 +22,39 @@ fn step_columns_are_the_outputs() {
                 assert_eq!(env.outputs(), twin.outputs(), "{mode:?} {threads} step {k}");
                 assert_eq!(c, OutputColumns::gather(env.outputs(), finals), "{mode:?} {threads} step {k}");
                 assert_eq!((c.len(), c.obs.len()), (n, n * OBS_DIM));
+                // Field by field against the records (gather shares the writer).
+                for (i, o) in env.outputs().iter().enumerate() {
+                    assert_eq!(c.obs[i * OBS_DIM..(i + 1) * OBS_DIM], o.obs);
+                    assert_eq!(
+                        (c.reward[i], c.terminated[i], c.truncated[i]),
+                        (o.reward, o.terminated, o.truncated)
+                    );
+                    let info = &c.info;
+                    assert_eq!(
+                        (
+                            info.tilt_deg[i],
+                            info.lyapunov[i],
+                            info.energy[i],
+                            info.is_success[i],
+                            info.reason[i]
+                        ),
+                        (
+                            o.info.tilt_deg,
+                            o.info.lyapunov,
+                            o.info.energy,
+                            o.info.is_success,
+                            o.info.reason as u8
+                        )
+                    );
+                    if let Some(f) = &c.finals {
+                        assert_eq!(f.has_final[i], o.has_final);
+                        assert_eq!(f.obs[i * OBS_DIM..(i + 1) * OBS_DIM], o.final_obs);
+                        assert_eq!(
+                            (f.info.lyapunov[i], f.info.energy[i]),
+                            (o.final_info.lyapunov, o.final_info.energy)
+                        );
+                    }
+                }
                 ended += c.terminated.iter().zip(&c.truncated).filter(|(a, b)| **a || **b).count();
                 if let Some(f) = &c.finals {
                     with_final += f.has_final.iter().filter(|h| **h).count();

@@ -1,11 +1,11 @@
 //! A state that goes non-finite ends its episode with the reason `NonFinite`, keeps the
-//! last finite state (the state at the start of the step), and never lets NaN reach an
+//! last finite state (the state at the start of the step, after its push), and never lets NaN reach an
 //! observation, a reward or an info, whichever kernel integrates it and wherever the env
 //! sits in the batch (in a group of SIMD lanes beside healthy envs, or in the tail).
 
 use nalgebra::Vector3;
 use rmp_core::env::{
-    ACT_DIM, ActionLimits, AutoresetMode, BatchEnv, EnvConfig, Kernel, OBS_DIM, Termination,
+    ACT_DIM, ActionLimits, AutoresetMode, BatchEnv, EnvConfig, Kernel, OBS_DIM, Pushes, Termination,
 };
 
 /// Ankle torques of 1e200 N·m (valid limits, absurd values) overflow the rates within a
@@ -71,6 +71,33 @@ fn non_finite_states_end_the_episode_and_never_reach_the_outputs() {
                     assert!(env.state(i).is_finite() && env.episode_steps(i) == 0);
                 }
             }
+        }
+    }
+}
+
+/// A push so large that the step overflows: the env keeps the pushed state, which is
+/// finite (an overflowing push would not be applied), and ends as non-finite; the
+/// observation stays finite and inside its box whatever the kernel.
+#[test]
+fn an_overflowing_push_ends_the_episode_with_finite_observations() {
+    let config =
+        EnvConfig { pushes: Pushes { probability: 1.0, impulse: [1e300, 1e300] }, ..EnvConfig::default() };
+    let n = 6;
+    let mut reference: Option<Vec<_>> = None;
+    for kernel in Kernel::supported() {
+        let mut env = BatchEnv::new(config, n, 4, AutoresetMode::Disabled, 1).unwrap();
+        env.set_kernel(kernel).unwrap();
+        env.step(&vec![0f32; n * ACT_DIM]).unwrap();
+        for (i, o) in env.outputs().iter().enumerate() {
+            assert_eq!(o.info.reason, Termination::NonFinite, "{kernel:?} env {i}");
+            assert!(o.terminated && o.reward == 0.0, "{kernel:?} env {i}");
+            assert!(o.obs.iter().all(|v| v.is_finite()), "{kernel:?} env {i}");
+            assert!(env.state(i).is_finite() && env.state(i).omega_l.amax() > 1e290, "{kernel:?} env {i}");
+        }
+        let outputs = env.outputs().to_vec();
+        match &reference {
+            None => reference = Some(outputs),
+            Some(r) => assert_eq!(&outputs, r, "{kernel:?}"),
         }
     }
 }

@@ -13,7 +13,7 @@ use crate::env::action::action_to_input;
 use crate::env::columns::OutputColumns;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
-use crate::env::reward::{Termination, reward_at, success_at, termination};
+use crate::env::reward::{Termination, limit_reason, reward_at, success_at};
 use crate::env::start::{
     apply_push, episode_scales, sample_push, sample_start, scaled_inertial, scaled_params,
 };
@@ -217,6 +217,9 @@ fn start_episode(config: &EnvConfig, slot: &mut Slot, out: &mut EnvOutput) {
 struct Begun {
     action: [f32; ACT_DIM],
     input: Input,
+    /// The step's push, if one came, left the state finite (it then is in `slot.state`).
+    /// A push that overflows is not applied, and the step ends as non-finite.
+    pushed_finite: bool,
 }
 
 /// Read the action, and apply the step's push, if one comes, to `slot.state`.
@@ -225,36 +228,42 @@ fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32]) -> Begun {
     let mut a = [0f32; ACT_DIM];
     a.copy_from_slice(action);
     let input: Input = action_to_input(config, &mut a);
+    let mut pushed_finite = true;
     if let Some(j) = sample_push(config, &mut slot.rng) {
-        apply_push(&slot.params(&config.params), config.model, &mut slot.state, &j);
+        let mut x = slot.state;
+        apply_push(&slot.params(&config.params), config.model, &mut x, &j);
+        pushed_finite = x.is_finite();
+        if pushed_finite {
+            slot.state = x;
+        }
     }
-    Begun { action: a, input }
+    Begun { action: a, input, pushed_finite }
 }
 
-/// The substeps under the held input, one env.
+/// The substeps under the held input, one env with inertial parameters `p`.
 #[inline(always)]
-fn integrate(config: &EnvConfig, slot: &Slot, input: &Input) -> State {
+fn integrate(config: &EnvConfig, slot: &Slot, p: &Inertial<f64>, input: &Input) -> State {
     let h = config.h();
     let mut x = slot.state;
     let mut hold = |_: f64, _: &State| *input;
     if lanes_apply(config) {
-        let p = inertial_of(config, slot);
+        // The lane kernels' code path (with T = f64), which needs no `Params`.
         for k in 0..config.substeps {
-            x = rkmk4_step_of(&p, config.model, &x, k as f64 * h, h, &mut hold);
+            x = rkmk4_step_of(p, config.model, &x, k as f64 * h, h, &mut hold);
         }
     } else {
-        let p = slot.params(&config.params);
+        let params = slot.params(&config.params);
         for k in 0..config.substeps {
-            x = config.integrator.step(&p, config.model, &x, k as f64 * h, h, &mut hold);
+            x = config.integrator.step(&params, config.model, &x, k as f64 * h, h, &mut hold);
         }
     }
     x
 }
 
 /// The last part of a control step of one env. `slot.state` holds the integrated state
-/// if it is `finite`, else still the state at the start of the step (after any push),
-/// which the env keeps: NaN never reaches an observation. `m` measures the integrated
-/// state. Check the end, reward, observe.
+/// if it is `finite`, else still the state at the start of the step (after its push, if
+/// that was finite), which the env keeps: NaN never reaches an observation. `m`
+/// measures the integrated state. Check the end, reward, observe.
 #[inline(always)]
 fn finish_advance(
     config: &EnvConfig,
@@ -264,9 +273,9 @@ fn finish_advance(
     m: Measures<f64>,
     out: &mut EnvOutput,
 ) {
-    // The limits that `termination` reads are not randomised: the nominal ones serve.
+    // The limits are not randomised: the nominal ones serve.
     let (reason, m) = if finite {
-        (termination(&config.params, &slot.state), m)
+        (limit_reason(&config.params, &slot.state), m)
     } else {
         (Termination::NonFinite, measures_of(&inertial_of(config, slot), &slot.state))
     };
@@ -305,11 +314,12 @@ fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[
         return;
     }
     let b = begin_advance(config, slot, action);
-    let x = integrate(config, slot, &b.input);
-    let finite = x.is_finite();
+    let p = inertial_of(config, slot);
+    let x = integrate(config, slot, &p, &b.input);
+    let finite = b.pushed_finite && x.is_finite();
     let mut m = Measures { tilt: 0.0, kinetic: 0.0, potential: 0.0 };
     if finite {
-        m = measures_of(&inertial_of(config, slot), &x);
+        m = measures_of(&p, &x);
         slot.state = x;
     }
     finish_advance(config, slot, &b, finite, m, out);
@@ -363,7 +373,7 @@ fn step_lanes(
     let m = measures_of(&p, &x);
     for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
         if let Some(b) = &begun[i] {
-            let finite = lane_is_finite(&x, i);
+            let finite = b.pushed_finite && lane_is_finite(&x, i);
             if finite {
                 scatter_state_into(&x, i, &mut slot.state);
             }

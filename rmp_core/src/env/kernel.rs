@@ -9,15 +9,15 @@
 //! takes the best kernel of the machine it runs on.
 //!
 //! A portable x86-64 build may only assume SSE2, where an operation on four lanes takes
-//! two instructions. [`Kernel::LanesAvx2`] compiles the whole integration (the RKMK4
-//! step, the model, `exp` and `dexp⁻¹`, all inlined into one function) a second time with
-//! AVX2 enabled, and [`Kernel::best`] picks it when the CPU has AVX2 and FMA.
-
-use serde::{Deserialize, Serialize};
+//! two instructions. [`Kernel::LanesAvx2`] compiles the batch step a second time with AVX2
+//! enabled: the RKMK4 step, the model, the series of `exp` and `dexp⁻¹` and the per-env
+//! tilt and energies, all inlined into one function. What stays out of line runs as
+//! baseline code in every kernel: the cold trigonometric branches of `exp` and `dexp⁻¹`,
+//! libm, resets and the random generators. [`Kernel::best`] picks the AVX2 kernel when
+//! the CPU has AVX2 and FMA.
 
 /// The kernel of a batch step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kernel {
     /// One env at a time in `f64`.
     Scalar,
@@ -33,7 +33,7 @@ impl Kernel {
     /// Every kernel, from the slowest.
     pub const ALL: [Kernel; 3] = [Kernel::Scalar, Kernel::Lanes, Kernel::LanesAvx2];
 
-    /// The kernel's name (its serde form).
+    /// The kernel's name, as Python and the benchmarks spell it.
     ///
     /// # Example
     /// ```

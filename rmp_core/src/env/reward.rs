@@ -21,7 +21,8 @@ pub enum Termination {
     MassLimit = 3,
     /// A rate left the observation bounds.
     VelocityLimit = 4,
-    /// The state became NaN or infinite; the last finite state is kept.
+    /// The state became NaN or infinite; the env keeps the last finite state, the one
+    /// at the start of the step (after its push, if that was finite).
     NonFinite = 5,
 }
 
@@ -39,9 +40,13 @@ impl Termination {
 /// Check the state against the episode-ending conditions, in order of precedence.
 #[inline]
 pub fn termination(params: &Params, x: &State) -> Termination {
-    if !x.is_finite() {
-        Termination::NonFinite
-    } else if x.r_l[(2, 2)] >= 0.0 {
+    if !x.is_finite() { Termination::NonFinite } else { limit_reason(params, x) }
+}
+
+/// [`termination`] for a state known to be finite.
+#[inline]
+pub(crate) fn limit_reason(params: &Params, x: &State) -> Termination {
+    if x.r_l[(2, 2)] >= 0.0 {
         // −e3ᵀ Γ_L ≤ 0 ⇔ tilt ≥ 90°
         Termination::Fell
     } else if x.rho < params.rho_min || x.rho > params.rho_max {

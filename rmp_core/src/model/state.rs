@@ -93,7 +93,7 @@ impl State {
     /// Tilt of the leg from upright, `Φ = arccos(−e3ᵀ Γ_L)` (Fig. 6), in radians,
     /// evaluated as `atan2(‖Γ_L × e3‖, −e3ᵀ Γ_L)`, which keeps full precision near 0.
     /// (`‖Γ_L × e3‖ = √(Γ1² + Γ2²)` needs no `hypot`: `|Γ_L| = 1`, so nothing overflows,
-    /// and only a tilt below 1e-154 rad could underflow, to 0.)
+    /// and only a tilt below about 1e-154 rad loses precision to subnormal squares.)
     ///
     /// # Example
     /// ```
