@@ -167,16 +167,23 @@ def measure(
 
 def measure_together(
     steps: dict[str, tuple[Callable[[], None], int]], repeats: int, min_time: float
-) -> dict[str, tuple[float, float, float]]:
-    """:func:`measure` for several implementations at once, interleaved: every repeat
+) -> dict[str, list[float]]:
+    """The per-repeat env-steps/s of several implementations, interleaved: every repeat
     times each implementation in turn, so that load from other jobs on a shared machine
-    falls on all of them alike and their ratios stay meaningful."""
+    falls on all of them alike, and repeat ``r`` of two implementations were measured
+    side by side (see :func:`paired_ratio`)."""
     calls = {name: calls_for(step, min_time) for name, (step, _) in steps.items()}
     rates: dict[str, list[float]] = {name: [] for name in steps}
     for _ in range(repeats):
         for name, (step, n) in steps.items():
             rates[name].append(rate_of(step, n, calls[name]))
-    return {name: stats(r) for name, r in rates.items()}
+    return rates
+
+
+def paired_ratio(a: list[float], b: list[float]) -> float:
+    """The median over repeats of ``a[r] / b[r]``: repeats measured side by side, so the
+    ratio cancels the load that changes between repeats."""
+    return statistics.median(x / y for x, y in zip(a, b, strict=True))
 
 
 def actions_for(n: int) -> np.ndarray:
@@ -349,6 +356,7 @@ def ppo_fps(total: int, n_envs: int) -> list[tuple[str, float, float]]:
 Rates = tuple[float, float, float]
 Results = list[tuple[str, int, int, Rates]]
 CORE = "Rust batch (bindings)"
+VECTOR = "RMPBalanceVectorEnv"
 
 
 def lookup(results: Results, name: str, threads: int, n: int) -> float | None:
@@ -431,9 +439,13 @@ def limit_lines(
     return lines
 
 
-def target_rows(results: Results) -> list[tuple[str, str, str]]:
+def target_rows(
+    results: Results, pairs: dict[tuple[int, int], float] | None = None
+) -> list[tuple[str, str, str]]:
     """The issue's throughput targets: (target, measured, met), ``n/a`` where a figure is
-    missing (an implementation skipped for want of its package)."""
+    missing (an implementation skipped for want of its package). ``pairs``: the vector
+    env's paired rate ratio to the Rust batch (:func:`paired_ratio`) by (threads, N),
+    used for the 10 % target instead of the ratio of the medians."""
     n = KERNEL_N
     rows: list[tuple[str, str, str]] = []
 
@@ -446,12 +458,17 @@ def target_rows(results: Results) -> list[tuple[str, str, str]]:
         target = f"Rust batch ≥ {goal:,} env-steps/s ({per}, N = {n})"
         add(target, v and f"{v:,.0f}", bool(v and v >= goal))
     for threads in (1, 2):
-        v, c = lookup(results, "RMPBalanceVectorEnv", threads, n), lookup(results, CORE, threads, n)
-        target = (
-            f"RMPBalanceVectorEnv step within 10 % of the Rust batch step ({threads} thr, N = {n})"
-        )
-        slower = v and c and f"{100 * (1 - v / c):.1f} % slower"
-        add(target, slower, bool(v and c and v >= 0.9 * c))
+        v, c = lookup(results, VECTOR, threads, n), lookup(results, CORE, threads, n)
+        target = f"{VECTOR} step within 10 % of the Rust batch step ({threads} thr, N = {n})"
+        ratio = (pairs or {}).get((threads, n)) or (v and c and v / c)
+        if ratio:
+            gap = 100 * (1 - ratio)
+            # Faster than the batch it wraps can only be noise between repeats.
+            how = f"{gap:.1f} % slower" if gap >= 0 else f"{-gap:.1f} % faster (noise)"
+            paired = " (median of paired repeats)" if pairs and (threads, n) in pairs else ""
+            add(target, how + paired, ratio >= 0.9)
+        else:
+            add(target, None, False)
     c = lookup(results, CORE, 1, n)
     for peer, factor in (("numpy peer", 15), ("MuJoCo rollout", 40)):
         v = lookup(results, peer, 1, n)
@@ -464,18 +481,18 @@ def target_rows(results: Results) -> list[tuple[str, str, str]]:
     return rows
 
 
-def target_lines(results: Results) -> list[str]:
+def target_lines(results: Results, pairs: dict[tuple[int, int], float] | None = None) -> list[str]:
     lines = ["Targets (medians from the tables above):", "", "| target | measured | met |"]
     lines.append("|---|---|---|")
-    lines += [f"| {t} | {m} | {ok} |" for t, m, ok in target_rows(results)]
+    lines += [f"| {t} | {m} | {ok} |" for t, m, ok in target_rows(results, pairs)]
     return lines
 
 
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--quick", action="store_true", help="N up to 4096, fewer repeats")
-    p.add_argument("--repeats", type=int, default=5)
-    p.add_argument("--min-time", type=float, default=0.3, help="seconds per repeat")
+    p.add_argument("--repeats", type=int, default=7)
+    p.add_argument("--min-time", type=float, default=0.2, help="seconds per repeat")
     p.add_argument("--out", default="results")
     p.add_argument("--ppo-steps", type=int, default=65536)
     args = p.parse_args(argv)
@@ -494,6 +511,7 @@ def main(argv: list[str] | None = None) -> None:
     flops, flops_how = flops_per_env_step()
     print(f"{FLOP_KEY}: {flops if flops is not None else 'unavailable'} ({flops_how})")
     results: Results = []
+    pairs: dict[tuple[int, int], float] = {}  # RMPBalanceVectorEnv / Rust batch, per repeat
     skipped: set[str] = set()
     single_threaded = ("numpy peer", "CartPoleVectorEnv")
     for threads in (1, 2):
@@ -511,9 +529,14 @@ def main(argv: list[str] | None = None) -> None:
                 except ImportError as e:
                     print(f"skip {name}: {e}")
                     skipped.add(name)
-            for name, rates in measure_together(steps, repeats, args.min_time).items():
-                results.append((name, threads, n, rates))
-                print(f"{name:28s} threads={threads} N={n:6d}: {rates[0]:12,.0f} env-steps/s")
+            raw = measure_together(steps, repeats, args.min_time)
+            for name, rates in raw.items():
+                results.append((name, threads, n, stats(rates)))
+                print(
+                    f"{name:28s} threads={threads} N={n:6d}: {stats(rates)[0]:12,.0f} env-steps/s"
+                )
+            if CORE in raw and VECTOR in raw:
+                pairs[(threads, n)] = paired_ratio(raw[VECTOR], raw[CORE])
             if threads > 1 and "MuJoCo rollout" in steps:
                 import mujoco.rollout
 
@@ -531,7 +554,8 @@ def main(argv: list[str] | None = None) -> None:
         k: (bench_kernel(KERNEL_N, 1, k), KERNEL_N) for k in _rmp_gym.BatchEnv.supported_kernels()
     }
     kernels: list[tuple[str, Rates]] = []
-    for kernel, rates in measure_together(kernel_steps, repeats, args.min_time).items():
+    for kernel, raw_rates in measure_together(kernel_steps, repeats, args.min_time).items():
+        rates = stats(raw_rates)
         kernels.append((kernel, rates))
         print(f"kernel {kernel:21s} threads=1 N={KERNEL_N:6d}: {rates[0]:12,.0f} env-steps/s")
     ppo = ppo_fps(args.ppo_steps // (4 if args.quick else 1), 16)
@@ -559,7 +583,7 @@ def main(argv: list[str] | None = None) -> None:
     core_rate = lookup(results, CORE, 1, KERNEL_N)
     lines += ["", *kernel_lines(kernels, default), ""]
     lines += [*limit_lines(flops, flops_how, core_rate, default, kernels, cpuinfo_text()), ""]
-    lines += target_lines(results)
+    lines += target_lines(results, pairs)
     (out / "throughput.md").write_text("\n".join(lines) + "\n")
 
     import matplotlib

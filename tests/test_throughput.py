@@ -80,3 +80,16 @@ def test_flop_count_from_a_built_example(tmp_path, monkeypatch):
     exe.unlink()
     flops, why = tp.flops_per_env_step()
     assert flops is None and "cargo is not on PATH" in why
+
+
+def test_paired_ratio_cancels_load_between_repeats():
+    # A load that halves both implementations in repeat 2 leaves every paired ratio at 0.95.
+    core = [3.0e6, 1.5e6, 3.0e6]
+    vector = [2.85e6, 1.425e6, 2.85e6]
+    assert tp.paired_ratio(vector, core) == pytest.approx(0.95)
+    rows = {
+        t: (m, ok) for t, m, ok in tp.target_rows(_results(2.5e6, 3.0e6, 2.4e6), {(1, 4096): 0.95})
+    }
+    paired = next(k for k in rows if "within 10 %" in k and "(1 thr" in k)
+    assert rows[paired][0].startswith("5.0 % slower") and rows[paired][1] == "yes"
+    assert "paired" in rows[paired][0]
