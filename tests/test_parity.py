@@ -50,7 +50,8 @@ def decode(obs: np.ndarray, cfg: dict[str, Any]) -> np.ndarray:
 
 
 def physics_step(x: np.ndarray, action: np.ndarray, cfg: dict[str, Any], **params: Any) -> Any:
-    return physics.step(
+    """One control step: ``physics.step`` over ``dt``, then back onto the joints."""
+    x1 = physics.step(
         x,
         action_to_input(action, cfg),
         cfg["dt"],
@@ -58,6 +59,9 @@ def physics_step(x: np.ndarray, action: np.ndarray, cfg: dict[str, Any], **param
         integrator=cfg["integrator"],
         model=cfg["model"],
         params=params.get("params", cfg["params"]),
+    )
+    return physics.project_onto_joint(
+        x1, params=params.get("params", cfg["params"]), model=cfg["model"]
     ).to_array()
 
 

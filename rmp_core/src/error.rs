@@ -58,6 +58,17 @@ pub enum RmpError {
         /// Explanation.
         why: String,
     },
+    /// A long call was stopped by its caller (the bindings: Ctrl-C, `KeyboardInterrupt`).
+    #[error("interrupted")]
+    Interrupted,
+    /// Memory for a buffer could not be allocated (the bindings raise `MemoryError`).
+    #[error("{field}: cannot allocate {bytes} bytes")]
+    OutOfMemory {
+        /// The size or count that asked for the memory (`num_envs`, `duration`, ...).
+        field: String,
+        /// The bytes asked for.
+        bytes: usize,
+    },
 }
 
 /// Result alias of the crate.
@@ -79,6 +90,32 @@ pub(crate) fn finite(field: &str, values: impl IntoIterator<Item = f64>) -> Resu
     }
 }
 
+/// A count that must lie in `[min, max]` (an env count, a thread count, substeps).
+pub(crate) fn count_in(field: &str, value: u64, min: u64, max: u64) -> Result<()> {
+    if (min..=max).contains(&value) {
+        Ok(())
+    } else {
+        Err(RmpError::Invalid { field: field.into(), why: format!("{value} is outside [{min}, {max}]") })
+    }
+}
+
+/// A vector of `n` default values, allocated fallibly: an [`RmpError::OutOfMemory`]
+/// naming `field` instead of an abort when the memory is not there.
+pub fn try_vec<T: Clone>(field: &str, n: usize, value: T) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    try_reserve(field, &mut v, n)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// Reserve room for `n` more elements of `v`, or an [`RmpError::OutOfMemory`] naming `field`.
+pub fn try_reserve<T>(field: &str, v: &mut Vec<T>, n: usize) -> Result<()> {
+    v.try_reserve_exact(n).map_err(|_| RmpError::OutOfMemory {
+        field: field.into(),
+        bytes: n.saturating_mul(std::mem::size_of::<T>()),
+    })
+}
+
 pub(crate) fn in_range(field: &str, value: f64, min: f64, max: f64) -> Result<()> {
     if value.is_finite() && value >= min && value <= max {
         Ok(())
@@ -87,11 +124,17 @@ pub(crate) fn in_range(field: &str, value: f64, min: f64, max: f64) -> Result<()
     }
 }
 
-/// Symmetric (to 1e-12 relative) with all eigenvalues strictly positive.
+/// Symmetric (each `|m_ij − m_ji|` at most 1e-12 of the largest entry) with all
+/// eigenvalues strictly positive. The test runs on `m` divided by its largest entry, so
+/// that no norm or eigenvalue computation overflows, whatever the entries' size.
 pub(crate) fn spd(field: &str, m: &nalgebra::Matrix3<f64>) -> Result<()> {
     finite(field, m.iter().copied())?;
-    let scale = m.norm().max(f64::MIN_POSITIVE);
-    if (m - m.transpose()).norm() > 1e-12 * scale {
+    let scale = m.amax();
+    if scale == 0.0 {
+        return Err(RmpError::NotPositiveDefinite { field: field.into(), why: "zero matrix".into() });
+    }
+    let m = m / scale; // entries in [-1, 1]; exact for a power-of-two scale, else to round-off
+    if (0..3).any(|i| (0..i).any(|j| (m[(i, j)] - m[(j, i)]).abs() > 1e-12)) {
         return Err(RmpError::NotPositiveDefinite { field: field.into(), why: "not symmetric".into() });
     }
     let min_eig = m.symmetric_eigenvalues().min();

@@ -9,12 +9,14 @@
 //! * [`control`]: Theorem 1's law (eqs. 28–30) and its Morse–Lyapunov function;
 //! * [`analysis`]: equilibria and linearisation (Proposition 2);
 //! * [`scenario`]: the simulation of Section 5;
-//! * [`env`]: a batched reinforcement-learning environment, `RMPBalance-v0`.
+//! * [`env`]: a batched reinforcement-learning environment, `RMPBalance-v0`;
+//! * [`bounds`]: the upper bound of every size and count a caller can ask for.
 //!
 //! Frames: `Ω_L` is in the leg frame {L}; `Ω_PL`, `Ω_P`, `s` are in the PMA frame {P};
 //! gravity points along `+e3` of the inertial frame {I}.
 
 pub mod analysis;
+pub mod bounds;
 pub mod control;
 pub mod env;
 pub mod error;
@@ -23,6 +25,7 @@ pub mod lanes;
 pub mod math;
 pub mod model;
 pub mod scenario;
+mod serde_float;
 mod serde_mat;
 
 pub use control::{Gains, Phi, Targets, lyapunov, lyapunov_rate, theorem1};

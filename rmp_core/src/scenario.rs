@@ -1,6 +1,8 @@
 //! The simulation of Section 5: the paper's initial state, gains and 120 s closed loop.
 
+use crate::bounds;
 use crate::control::{Gains, Targets, lyapunov, theorem1};
+use crate::error::{self, Result, RmpError};
 use crate::integrator::Integrator;
 use crate::math::{axis_angle, project_to_so3};
 use crate::model::{Input, Model, Params, State, energy};
@@ -72,7 +74,52 @@ impl Default for ScenarioConfig {
     }
 }
 
+impl ScenarioConfig {
+    /// Check the run: `duration`, `h` and `record_every` positive and finite,
+    /// `record_every ≥ h`, at most [`bounds::MAX_STEPS_PER_CALL`] integrator steps and
+    /// [`bounds::MAX_RECORDS`] samples.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::scenario::ScenarioConfig;
+    /// assert!(ScenarioConfig::default().validate().is_ok());
+    /// let forever = ScenarioConfig { duration: 1e300, ..Default::default() };
+    /// assert!(forever.validate().unwrap_err().to_string().contains("duration"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        error::positive("duration", self.duration)?;
+        error::positive("h", self.h)?;
+        error::positive("record_every", self.record_every)?;
+        if self.record_every < self.h {
+            return Err(RmpError::Invalid { field: "record_every".into(), why: "must be at least h".into() });
+        }
+        let steps = self.duration / self.h;
+        if steps > bounds::MAX_STEPS_PER_CALL {
+            return Err(RmpError::Invalid {
+                field: "duration".into(),
+                why: format!(
+                    "duration / h = {steps:.3e} integrator steps exceeds {:.0e}",
+                    bounds::MAX_STEPS_PER_CALL
+                ),
+            });
+        }
+        let records = self.duration / self.record_every;
+        if records > bounds::MAX_RECORDS {
+            return Err(RmpError::Invalid {
+                field: "record_every".into(),
+                why: format!(
+                    "duration / record_every = {records:.3e} samples exceeds {:.0e}",
+                    bounds::MAX_RECORDS
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Run Theorem 1's closed loop (28)–(30) from `x0` and record it, starting with `t = 0`.
+/// Panics if `cfg` is invalid ([`ScenarioConfig::validate`]); see
+/// [`run_closed_loop_interruptible`] for a run that can fail and be stopped.
 ///
 /// # Example
 /// ```
@@ -89,6 +136,26 @@ pub fn run_closed_loop(
     x0: &State,
     cfg: &ScenarioConfig,
 ) -> Vec<Sample> {
+    run_closed_loop_interruptible(params, gains, targets, x0, cfg, &mut || true).expect("a valid scenario")
+}
+
+/// Integrator steps between two calls of the `keep_going` callback of
+/// [`run_closed_loop_interruptible`] (about 10 ms).
+pub const STEPS_PER_CHECK: usize = 10_000;
+
+/// [`run_closed_loop`] for callers that need a bounded, stoppable run: `cfg` is checked
+/// first, the recording is allocated fallibly ([`RmpError::OutOfMemory`]), and
+/// `keep_going` is called every [`STEPS_PER_CHECK`] integrator steps; when it returns
+/// `false` the run stops with [`RmpError::Interrupted`] (the bindings check for Ctrl-C there).
+pub fn run_closed_loop_interruptible(
+    params: &Params,
+    gains: &Gains,
+    targets: &Targets,
+    x0: &State,
+    cfg: &ScenarioConfig,
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<Vec<Sample>> {
+    cfg.validate()?;
     let per_record = (cfg.record_every / cfg.h).round().max(1.0) as usize;
     let n_records = (cfg.duration / cfg.record_every).round() as usize;
     let law = |x: &State| theorem1(params, gains, targets, x);
@@ -99,18 +166,27 @@ pub fn run_closed_loop(
         lyapunov: lyapunov(params, gains, targets, x),
         energy: energy(params, x),
     };
-    let mut out = Vec::with_capacity(n_records + 1);
+    let mut out = Vec::new();
+    error::try_reserve("duration", &mut out, n_records + 1)?;
     let mut x = *x0;
     out.push(sample(0.0, &x));
     let mut feedback = |_: f64, x: &State| law(x);
+    let mut since_check = 0;
     for r in 0..n_records {
         for k in 0..per_record {
             let t = (r * per_record + k) as f64 * cfg.h;
             x = cfg.integrator.step(params, cfg.model, &x, t, cfg.h, &mut feedback);
+            since_check += 1;
+            if since_check == STEPS_PER_CHECK {
+                since_check = 0;
+                if !keep_going() {
+                    return Err(RmpError::Interrupted);
+                }
+            }
         }
         out.push(sample(((r + 1) * per_record) as f64 * cfg.h, &x));
     }
-    out
+    Ok(out)
 }
 
 /// The paper's Section 5 run: default parameters, gains and targets, from

@@ -20,7 +20,11 @@ fn step_columns_are_the_outputs() {
                 let c = env.step_columns(&actions, finals).unwrap();
                 twin.step(&actions).unwrap();
                 assert_eq!(env.outputs(), twin.outputs(), "{mode:?} {threads} step {k}");
-                assert_eq!(c, OutputColumns::gather(env.outputs(), finals), "{mode:?} {threads} step {k}");
+                assert_eq!(
+                    c,
+                    OutputColumns::gather(env.outputs(), finals).unwrap(),
+                    "{mode:?} {threads} step {k}"
+                );
                 assert_eq!((c.len(), c.obs.len()), (n, n * OBS_DIM));
                 // Field by field against the records (gather shares the writer).
                 for (i, o) in env.outputs().iter().enumerate() {

@@ -61,8 +61,8 @@ impl PyBatchEnv {
     }
 
     #[setter]
-    fn set_threads(&mut self, threads: usize) {
-        self.inner.set_threads(threads);
+    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+        guard(|| self.inner.set_threads(threads))
     }
 
     /// The kernel that integrates a step: `"scalar"`, `"lanes"` or `"lanes_avx2"`
@@ -98,7 +98,7 @@ impl PyBatchEnv {
     ) -> PyResult<ResetResult<'py>> {
         let mask_vec: Option<Vec<bool>> = mask.map(|m| m.as_array().to_vec());
         guard(|| self.inner.reset(seeds.as_deref(), mask_vec.as_deref()))?;
-        reset_result(py, OutputColumns::gather(self.inner.outputs(), false))
+        reset_result(py, guard(|| OutputColumns::gather(self.inner.outputs(), false))?)
     }
 
     /// Start env `index` from the flat 32-value state (validated).
@@ -110,7 +110,7 @@ impl PyBatchEnv {
     ) -> PyResult<ResetResult<'py>> {
         let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
         guard(|| self.inner.reset_to_state(index, &x))?;
-        reset_result(py, OutputColumns::gather(self.inner.outputs(), false))
+        reset_result(py, guard(|| OutputColumns::gather(self.inner.outputs(), false))?)
     }
 
     /// Step every env with its row of `actions` (`N × 7` float32). Returns
@@ -128,26 +128,33 @@ impl PyBatchEnv {
                 format!("expected shape ({}, {ACT_DIM}), got {shape:?}", self.inner.num_envs()),
             ));
         }
-        let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
+        // Our own copy, in logical (row-major) order whatever the array's layout, taken
+        // while the GIL is held: once it is released another thread may write into the
+        // caller's array, and what the core checked must be what it steps.
+        let a: Vec<f32> = match actions.as_slice() {
+            Ok(a) => a.to_vec(),
+            Err(_) => actions.as_array().iter().copied().collect(),
+        };
         let inner = &mut self.inner;
         let same_step = inner.autoreset() == AutoresetMode::SameStep;
         // Step, and write the columns, with the GIL released.
-        let columns = py.detach(|| guard(|| inner.step_columns(a, same_step)))?;
+        let columns = py.detach(|| guard(|| inner.step_columns(&a, same_step)))?;
         step_result(py, columns)
     }
 
     /// The current states, `N × 32` float64 (see `physics` for the layout).
-    fn states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.num_envs();
-        let mut v = Vec::with_capacity(n * convert::STATE_LEN);
+        let mut v = Vec::new();
+        guard(|| rmp_core::error::try_reserve("num_envs", &mut v, n * convert::STATE_LEN))?;
         for i in 0..n {
             v.extend_from_slice(&convert::state_to_vec(self.inner.state(i)));
         }
-        Array2::from_shape_vec((n, convert::STATE_LEN), v).expect("shape matches").into_pyarray(py)
+        Ok(Array2::from_shape_vec((n, convert::STATE_LEN), v).expect("shape matches").into_pyarray(py))
     }
 
     /// Control steps taken in each env's current episode.
-    fn episode_steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+    fn episode_steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
         PyArray1::from_vec(py, (0..self.inner.num_envs()).map(|i| self.inner.episode_steps(i)).collect())
     }
 

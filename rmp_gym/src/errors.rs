@@ -1,14 +1,34 @@
-//! The one place where core errors and panics become Python exceptions: every
-//! [`RmpError`] is a `ValueError` whose message starts with the field it names, and a
-//! panic (a bug) is caught and raised as `RuntimeError` instead of crossing into Python.
+//! The one place where core errors and panics become Python exceptions: an
+//! [`RmpError`] is a `ValueError` whose message starts with the field it names (a
+//! `MemoryError` for [`RmpError::OutOfMemory`], a `KeyboardInterrupt` for
+//! [`RmpError::Interrupted`]), and a panic (a bug) is caught and raised as
+//! `RuntimeError` instead of crossing into Python.
 
-use pyo3::PyErr;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyValueError};
+use pyo3::{PyErr, Python};
 use rmp_core::RmpError;
 
-/// Convert a core error into a Python `ValueError`.
+/// Convert a core error into a Python exception.
 pub fn to_py(e: RmpError) -> PyErr {
-    PyValueError::new_err(e.to_string())
+    match e {
+        RmpError::OutOfMemory { .. } => PyMemoryError::new_err(e.to_string()),
+        RmpError::Interrupted => PyKeyboardInterrupt::new_err(()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// A `keep_going` callback for the core's interruptible loops, to call with the GIL
+/// released: it takes the GIL for a moment and runs Python's signal handlers; a handler
+/// that raised (Ctrl-C: `KeyboardInterrupt`) stops the loop, and its exception is kept
+/// in `raised` for the caller to return.
+pub fn signal_check(raised: &mut Option<PyErr>) -> impl FnMut() -> bool + '_ {
+    move || match Python::attach(|py| py.check_signals()) {
+        Ok(()) => true,
+        Err(e) => {
+            *raised = Some(e);
+            false
+        }
+    }
 }
 
 /// Run `f`, turning a core error into `ValueError` and a panic into `RuntimeError`.

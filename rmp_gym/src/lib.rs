@@ -12,11 +12,19 @@ mod physics;
 /// The compiled core of `rmp_gym`.
 #[pymodule]
 fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Load numpy's C API now, fallibly: loaded lazily, by the first array a call returns,
+    // a KeyboardInterrupt pending at that moment would make the load fail inside
+    // rust-numpy, which panics ("Failed to access NumPy array API capsule").
+    m.py().import("numpy")?;
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<env::PyBatchEnv>()?;
     m.add_class::<physics::Theorem1Expert>()?;
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
     m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
     m.add("STATE_LEN", convert::STATE_LEN)?;
+    m.add("MAX_ENVS", rmp_core::bounds::MAX_ENVS)?;
+    m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
+    m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(physics::defaults_json, m)?)?;
     m.add_function(wrap_pyfunction!(physics::validate_params, m)?)?;
@@ -28,6 +36,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(physics::paper_initial_state, m)?)?;
     m.add_function(wrap_pyfunction!(physics::derivative, m)?)?;
     m.add_function(wrap_pyfunction!(physics::step, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::project_onto_joint, m)?)?;
     m.add_function(wrap_pyfunction!(physics::energy, m)?)?;
     m.add_function(wrap_pyfunction!(physics::power, m)?)?;
     m.add_function(wrap_pyfunction!(physics::lyapunov, m)?)?;

@@ -2,13 +2,13 @@
 //! functions on flat arrays (state: 32 × f64, input: `[f_L, τ_L1..3, u_s1..3]`).
 
 use crate::convert::{self, STATE_LEN, state_to_vec, vec_to_state};
-use crate::errors::{guard, invalid};
+use crate::errors::{guard, invalid, signal_check};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rmp_core::env::{ACT_DIM, OBS_DIM, expert_actions as core_expert, observation_bounds as core_bounds};
-use rmp_core::scenario::{ScenarioConfig, run_closed_loop};
+use rmp_core::scenario::{ScenarioConfig, run_closed_loop_interruptible};
 use rmp_core::{Input, State, analysis, derivative as core_derivative};
 
 /// Two 1-D arrays.
@@ -161,20 +161,46 @@ pub fn step<'py>(
     if !(dt.is_finite() && dt > 0.0) {
         return Err(invalid("dt", format!("must be positive and finite, got {dt}")));
     }
-    if substeps == 0 {
-        return Err(invalid("substeps", "must be at least 1"));
+    if !(1..=rmp_core::bounds::MAX_SUBSTEPS).contains(&substeps) {
+        return Err(invalid(
+            "substeps",
+            format!("{substeps} is outside [1, {}]", rmp_core::bounds::MAX_SUBSTEPS),
+        ));
     }
     let p = guard(|| convert::params(params_json))?;
     let m = guard(|| convert::model(model))?;
     let integ = guard(|| convert::integrator(integrator))?;
     let (mut x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
     let h = dt / substeps as f64;
-    guard(|| {
-        for k in 0..substeps {
-            x = integ.step(&p, m, &x, k as f64 * h, h, &mut |_, _| u);
-        }
-        Ok(())
+    py.detach(|| {
+        guard(|| {
+            for k in 0..substeps {
+                x = integ.step(&p, m, &x, k as f64 * h, h, &mut |_, _| u);
+            }
+            Ok(())
+        })
     })?;
+    Ok(arr(py, &state_to_vec(&x)))
+}
+
+/// The state put back onto the model's joints (`Model::project`: the two-DOF ankle's
+/// Cardan family and allowed rates; the other models' states are returned unchanged),
+/// as the envs do after every control step.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None, model=None))]
+pub fn project_onto_joint<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+    model: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = guard(|| convert::params(params_json))?;
+    let m = guard(|| convert::model(model))?;
+    let mut x = state_arg(&state)?;
+    if !x.is_finite() {
+        return Err(invalid("state", "contains a non-finite value"));
+    }
+    m.project(&p, &mut x);
     Ok(arr(py, &state_to_vec(&x)))
 }
 
@@ -288,14 +314,6 @@ pub fn closed_loop<'py>(
     model: Option<&str>,
     integrator: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    for (f, v) in [("duration", duration), ("h", h), ("record_every", record_every)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(f, format!("must be positive and finite, got {v}")));
-        }
-    }
-    if record_every < h {
-        return Err(invalid("record_every", "must be at least h"));
-    }
     let p = guard(|| convert::params(params_json))?;
     let g = guard(|| convert::gains(gains_json))?;
     let t = guard(|| convert::targets(targets_json, &p))?;
@@ -311,16 +329,34 @@ pub fn closed_loop<'py>(
         model: m,
         integrator: guard(|| convert::integrator(integrator))?,
     };
-    let tr = py.detach(|| guard(|| Ok(run_closed_loop(&p, &g, &t, &x0, &cfg))))?;
+    guard(|| cfg.validate())?;
+    // Without the GIL, looking for Ctrl-C every `STEPS_PER_CHECK` steps.
+    let mut raised = None;
+    let tr = py.detach(|| {
+        guard(|| run_closed_loop_interruptible(&p, &g, &t, &x0, &cfg, &mut signal_check(&mut raised)))
+    });
+    let tr = match (tr, raised) {
+        (_, Some(e)) => return Err(e),
+        (r, None) => r?,
+    };
     let n = tr.len();
+    // Each output column allocated fallibly: a MemoryError, not an abort.
+    let column = |width: usize, f: &dyn Fn(&rmp_core::scenario::Sample, &mut Vec<f64>)| {
+        let mut v = Vec::new();
+        guard(|| rmp_core::error::try_reserve("duration", &mut v, n * width))?;
+        for r in &tr {
+            f(r, &mut v);
+        }
+        Ok::<_, PyErr>(v)
+    };
     let d = PyDict::new(py);
-    d.set_item("t", PyArray1::from_vec(py, tr.iter().map(|r| r.t).collect()))?;
-    let states: Vec<f64> = tr.iter().flat_map(|r| state_to_vec(&r.state)).collect();
+    d.set_item("t", PyArray1::from_vec(py, column(1, &|r, v| v.push(r.t))?))?;
+    let states = column(STATE_LEN, &|r, v| v.extend(state_to_vec(&r.state)))?;
     d.set_item("states", Array2::from_shape_vec((n, STATE_LEN), states).expect("shape").into_pyarray(py))?;
-    let inputs: Vec<f64> = tr.iter().flat_map(|r| r.input.to_array()).collect();
+    let inputs = column(7, &|r, v| v.extend(r.input.to_array()))?;
     d.set_item("inputs", Array2::from_shape_vec((n, 7), inputs).expect("shape").into_pyarray(py))?;
-    d.set_item("lyapunov", PyArray1::from_vec(py, tr.iter().map(|r| r.lyapunov).collect()))?;
-    d.set_item("energy", PyArray1::from_vec(py, tr.iter().map(|r| r.energy).collect()))?;
+    d.set_item("lyapunov", PyArray1::from_vec(py, column(1, &|r, v| v.push(r.lyapunov))?))?;
+    d.set_item("energy", PyArray1::from_vec(py, column(1, &|r, v| v.push(r.energy))?))?;
     Ok(d)
 }
 

@@ -7,6 +7,7 @@
 //! into batches and the thread count. A step writes into buffers allocated at
 //! construction: it allocates nothing on one thread.
 
+use crate::bounds;
 use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
 use crate::env::action::action_to_input;
@@ -17,11 +18,11 @@ use crate::env::reward::{Termination, limit_reason, reward_at, success_at};
 use crate::env::start::{
     apply_push, episode_scales, sample_push, sample_start, scaled_inertial, scaled_params,
 };
-use crate::error::{Result, RmpError};
+use crate::error::{self, Result, RmpError};
 use crate::integrator::{Integrator, rkmk4_step_of};
 use crate::lanes::{Lanes, Real};
 use crate::model::{
-    Inertial, Input, InputOf, Params, State, StateOf, kinetic_energy_of, potential_energy_of, tilt_of,
+    Inertial, Input, InputOf, Model, Params, State, StateOf, kinetic_energy_of, potential_energy_of, tilt_of,
 };
 use nalgebra::{Matrix3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -29,7 +30,6 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::OnceLock;
 
 /// What happens to an env whose episode ended (Gymnasium's `AutoresetMode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -44,14 +44,18 @@ pub enum AutoresetMode {
     Disabled,
 }
 
-/// What `info` reports about one env at one instant.
+/// What `info` reports about one env at one instant. The energies of a finite but
+/// enormous state (after an absurd push) can be `inf`; snapshots carry them exactly.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct StepInfo {
     /// Tilt from upright (degrees).
+    #[serde(with = "crate::serde_float")]
     pub tilt_deg: f64,
     /// Theorem 1's `V = V_L + V_P` with the configured gains.
+    #[serde(with = "crate::serde_float")]
     pub lyapunov: f64,
     /// Total energy `E = T + V_grav` (J).
+    #[serde(with = "crate::serde_float")]
     pub energy: f64,
     /// Balanced within the success criteria.
     pub is_success: bool,
@@ -102,7 +106,8 @@ struct Slot {
     rng: ChaCha8Rng,
     /// Scale factors of this episode's `(m_L, m_p, J_L0, J_P0)`.
     scales: [f64; 4],
-    steps: u32,
+    /// Control steps of this episode (u64: never wraps).
+    steps: u64,
     done: bool,
 }
 
@@ -116,13 +121,22 @@ impl Slot {
 /// Below this many envs a step runs on the calling thread.
 const PARALLEL_MIN_ENVS: usize = 64;
 
+/// The worker threads of a batch, and the process that started them. A child of
+/// `fork` inherits the pool but not its threads: it must start its own, or its first
+/// parallel step would wait forever for workers that do not exist.
+#[derive(Debug)]
+struct Pool {
+    pid: u32,
+    pool: rayon::ThreadPool,
+}
+
 /// `N` RMPs stepped together.
 #[derive(Debug)]
 pub struct BatchEnv {
     config: EnvConfig,
     autoreset: AutoresetMode,
     threads: usize,
-    pool: OnceLock<rayon::ThreadPool>,
+    pool: Option<Pool>,
     kernel: Kernel,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
@@ -130,12 +144,72 @@ pub struct BatchEnv {
 
 /// A serialisable copy of a batch (for pickling and `deepcopy`).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Snapshot {
     config: EnvConfig,
     autoreset: AutoresetMode,
     threads: usize,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
+}
+
+fn check_threads(threads: usize) -> Result<()> {
+    error::count_in("threads", threads as u64, 1, bounds::MAX_THREADS as u64)
+}
+
+impl Snapshot {
+    /// What a batch could have reached by itself: a valid configuration and thread count,
+    /// 1 to [`bounds::MAX_ENVS`] envs with an output each, and in every slot
+    /// - scales that the configuration's randomisation can draw;
+    /// - at most `max_episode_steps` steps;
+    /// - a finite state whose rotations are rotations; while the episode runs, also within
+    ///   the limits and the model's joints ([`State::validate_for`]; an ended episode's
+    ///   state is past a limit by definition);
+    /// - outputs whose observations lie in the observation box, with a reward in `[0, 1]`.
+    fn validate(&self) -> Result<()> {
+        let bad = |i: usize, why: String| RmpError::Invalid { field: format!("snapshot.slots[{i}]"), why };
+        self.config.validate()?;
+        check_threads(self.threads)?;
+        error::count_in("snapshot.slots", self.slots.len() as u64, 1, bounds::MAX_ENVS as u64)?;
+        if self.outputs.len() != self.slots.len() {
+            return Err(RmpError::Invalid {
+                field: "snapshot.outputs".into(),
+                why: "one per env needed".into(),
+            });
+        }
+        let dr = &self.config.randomization;
+        let (lo, hi) = crate::env::observation::observation_bounds(&self.config);
+        for (i, (slot, out)) in self.slots.iter().zip(&self.outputs).enumerate() {
+            for (k, frac) in
+                [dr.mass_frac, dr.mass_frac, dr.inertia_frac, dr.inertia_frac].into_iter().enumerate()
+            {
+                if !(slot.scales[k] >= 1.0 - frac && slot.scales[k] <= 1.0 + frac) {
+                    return Err(bad(i, format!("scale {} outside 1 ± {frac}", slot.scales[k])));
+                }
+            }
+            if slot.steps > u64::from(self.config.max_episode_steps) {
+                return Err(bad(i, format!("{} steps exceed max_episode_steps", slot.steps)));
+            }
+            let x = &slot.state;
+            if slot.done {
+                error::finite("state", [x.rho, x.rho_dot])?;
+                error::finite(
+                    "state",
+                    x.omega_l.iter().chain(&x.omega_pl).chain(&x.s).chain(&x.s_dot).copied(),
+                )?;
+                error::rotation("state.r_l", &x.r_l, crate::math::ROTATION_TOL)?;
+                error::rotation("state.r_pl", &x.r_pl, crate::math::ROTATION_TOL)?;
+            } else {
+                x.validate_for(self.config.model, &self.config.params).map_err(|e| bad(i, e.to_string()))?;
+            }
+            let in_box =
+                |o: &[f32; OBS_DIM]| o.iter().zip(lo.iter().zip(&hi)).all(|(v, (l, h))| v >= l && v <= h);
+            if !in_box(&out.obs) || !in_box(&out.final_obs) || !(0.0..=1.0).contains(&out.reward) {
+                return Err(bad(i, "outputs outside the observation box or reward outside [0, 1]".into()));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// What the info reports beyond the state, computed where the state is (in lanes, for a
@@ -275,6 +349,13 @@ fn finish_advance(
 ) {
     // The limits are not randomised: the nominal ones serve.
     let (reason, m) = if finite {
+        let m = if config.model == Model::TwoDofAnkle {
+            // Back onto the joint, which the equations hold at the acceleration level only.
+            config.model.project(&slot.params(&config.params), &mut slot.state);
+            measures_of(&inertial_of(config, slot), &slot.state)
+        } else {
+            m
+        };
         (limit_reason(&config.params, &slot.state), m)
     } else {
         (Termination::NonFinite, measures_of(&inertial_of(config, slot), &slot.state))
@@ -285,7 +366,7 @@ fn finish_advance(
         if reason == Termination::NonFinite { 0.0 } else { reward_at(config, x, m.tilt, &b.action) as f32 };
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
-    out.truncated = slot.steps >= config.max_episode_steps;
+    out.truncated = slot.steps >= u64::from(config.max_episode_steps);
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
     observe(config, x, &mut slot.rng, &mut out.obs);
@@ -515,9 +596,11 @@ fn step_run(
 }
 
 impl BatchEnv {
-    /// A batch of `num_envs` envs; env `i` is seeded with `seed + i` and reset.
-    /// `threads` is the number of worker threads a step may use (1: the caller's only);
-    /// the pool starts at the first step that uses it, so a process can fork before.
+    /// A batch of `num_envs` envs (1 to [`bounds::MAX_ENVS`]); env `i` is seeded with
+    /// `seed + i` and reset. `threads` (1 to [`bounds::MAX_THREADS`]) is the number of
+    /// worker threads a step may use (1: the caller's only); the pool starts at the first
+    /// step that uses it, and again in a child of `fork`, so a process can fork at any time
+    /// between steps. Memory is allocated fallibly ([`RmpError::OutOfMemory`]).
     ///
     /// # Example
     /// ```
@@ -534,9 +617,8 @@ impl BatchEnv {
         threads: usize,
     ) -> Result<Self> {
         config.validate()?;
-        if num_envs == 0 {
-            return Err(RmpError::Invalid { field: "num_envs".into(), why: "must be at least 1".into() });
-        }
+        error::count_in("num_envs", num_envs as u64, 1, bounds::MAX_ENVS as u64)?;
+        check_threads(threads)?;
         let slot = Slot {
             state: crate::scenario::paper_initial_state(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -547,11 +629,11 @@ impl BatchEnv {
         let mut env = Self {
             config,
             autoreset,
-            threads: threads.max(1),
-            pool: OnceLock::new(),
+            threads,
+            pool: None,
             kernel: Kernel::best(),
-            slots: vec![slot; num_envs],
-            outputs: vec![EnvOutput::default(); num_envs],
+            slots: error::try_vec("num_envs", num_envs, slot)?,
+            outputs: error::try_vec("num_envs", num_envs, EnvOutput::default())?,
         };
         let seeds: Vec<Option<u64>> = (0..num_envs as u64).map(|i| Some(seed.wrapping_add(i))).collect();
         env.reset(Some(&seeds), None)?;
@@ -578,12 +660,38 @@ impl BatchEnv {
         self.threads
     }
 
-    /// Change the number of worker threads (results do not depend on it).
-    pub fn set_threads(&mut self, threads: usize) {
-        if threads.max(1) != self.threads {
-            self.threads = threads.max(1);
-            self.pool = OnceLock::new();
+    /// Change the number of worker threads, 1 to [`bounds::MAX_THREADS`] (results do not
+    /// depend on it); an error, changing nothing, outside that range.
+    pub fn set_threads(&mut self, threads: usize) -> Result<()> {
+        check_threads(threads)?;
+        if threads != self.threads {
+            self.threads = threads;
+            self.pool = None;
         }
+        Ok(())
+    }
+
+    /// The worker pool of this process, started if there is none yet, or if the one
+    /// there was started by the parent of a `fork` (its threads are not in this process).
+    fn pool(&mut self) -> Result<&rayon::ThreadPool> {
+        let pid = std::process::id();
+        if let Some(inherited) = self.pool.take_if(|p| p.pid != pid) {
+            // Dropping it would wake workers that are not there: keep the parent's copy
+            // of its memory instead (once per fork).
+            std::mem::forget(inherited);
+        }
+        if self.pool.is_none() {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(self.threads)
+                .thread_name(|i| format!("rmp-step-{i}"))
+                .build()
+                .map_err(|e| RmpError::Invalid {
+                    field: "threads".into(),
+                    why: format!("cannot start {} worker threads: {e}", self.threads),
+                })?;
+            self.pool = Some(Pool { pid, pool });
+        }
+        Ok(&self.pool.as_ref().expect("just set").pool)
     }
 
     /// The kernel that integrates a step ([`Kernel::best`] unless set).
@@ -615,7 +723,7 @@ impl BatchEnv {
     }
 
     /// Control steps taken in env `i`'s current episode.
-    pub fn episode_steps(&self, i: usize) -> u32 {
+    pub fn episode_steps(&self, i: usize) -> u64 {
         self.slots[i].steps
     }
 
@@ -705,21 +813,20 @@ impl BatchEnv {
     /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig, OutputColumns};
     /// let mut env = BatchEnv::new(EnvConfig::default(), 100, 0, AutoresetMode::NextStep, 2).unwrap();
     /// let c = env.step_columns(&[0.1; 700], false).unwrap();
-    /// assert_eq!(c, OutputColumns::gather(env.outputs(), false));
+    /// assert_eq!(c, OutputColumns::gather(env.outputs(), false).unwrap());
     /// ```
     pub fn step_columns(&mut self, actions: &[f32], finals: bool) -> Result<OutputColumns> {
-        let mut columns = OutputColumns::zeroed(self.num_envs(), finals);
+        let mut columns = OutputColumns::zeroed(self.num_envs(), finals)?;
         self.step_with(actions, Some(&mut columns))?;
         Ok(columns)
     }
 
     fn step_with(&mut self, actions: &[f32], columns: Option<&mut OutputColumns>) -> Result<()> {
         self.check_actions(actions)?;
-        let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
         if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
-            let pool = self.pool.get_or_init(|| {
-                rayon::ThreadPoolBuilder::new().num_threads(self.threads).build().expect("thread pool starts")
-            });
+            self.pool()?;
+            let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
+            let pool = &self.pool.as_ref().expect("started above").pool;
             let (slots, outputs) = (&mut self.slots, &mut self.outputs);
             // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
             // an env changes nothing in its result.
@@ -741,6 +848,7 @@ impl BatchEnv {
                 }
             }
         } else {
+            let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
             step_run(kernel, config, mode, &mut self.slots, actions, &mut self.outputs);
             if let Some(c) = columns {
                 c.as_mut().write(&self.outputs);
@@ -762,19 +870,18 @@ impl BatchEnv {
     }
 
     /// Rebuild a batch from [`BatchEnv::snapshot`]: states, generators, counters and the
-    /// last outputs, so that the copy continues exactly as the original would.
+    /// last outputs, so that the copy continues exactly as the original would. Whatever
+    /// the text, what it holds is checked as a new batch's would be (see
+    /// [`Snapshot::validate`]): an edited snapshot is refused, not run.
     pub fn from_snapshot(json: &str) -> Result<Self> {
         let s: Snapshot = serde_json::from_str(json)
             .map_err(|e| RmpError::Invalid { field: "snapshot".into(), why: e.to_string() })?;
-        s.config.validate()?;
-        if s.outputs.len() != s.slots.len() || s.slots.is_empty() {
-            return Err(RmpError::Invalid { field: "snapshot".into(), why: "inconsistent env count".into() });
-        }
+        s.validate()?;
         Ok(Self {
             config: s.config,
             autoreset: s.autoreset,
             threads: s.threads,
-            pool: OnceLock::new(),
+            pool: None,
             kernel: Kernel::best(),
             slots: s.slots,
             outputs: s.outputs,
@@ -788,7 +895,7 @@ impl Clone for BatchEnv {
             config: self.config,
             autoreset: self.autoreset,
             threads: self.threads,
-            pool: OnceLock::new(),
+            pool: None,
             kernel: self.kernel,
             slots: self.slots.clone(),
             outputs: self.outputs.clone(),

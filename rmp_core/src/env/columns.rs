@@ -5,6 +5,7 @@
 
 use crate::env::batch::{EnvOutput, StepInfo};
 use crate::env::observation::OBS_DIM;
+use crate::error::{Result, try_vec};
 
 /// The info of every env, one column per key.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -51,14 +52,14 @@ pub struct OutputColumns {
 }
 
 impl InfoColumns {
-    fn zeroed(n: usize) -> Self {
-        Self {
-            tilt_deg: vec![0.0; n],
-            lyapunov: vec![0.0; n],
-            energy: vec![0.0; n],
-            is_success: vec![false; n],
-            reason: vec![0; n],
-        }
+    fn zeroed(n: usize) -> Result<Self> {
+        Ok(Self {
+            tilt_deg: try_vec("num_envs", n, 0.0)?,
+            lyapunov: try_vec("num_envs", n, 0.0)?,
+            energy: try_vec("num_envs", n, 0.0)?,
+            is_success: try_vec("num_envs", n, false)?,
+            reason: try_vec("num_envs", n, 0)?,
+        })
     }
 
     fn as_mut(&mut self) -> InfoMut<'_> {
@@ -74,19 +75,25 @@ impl InfoColumns {
 
 impl OutputColumns {
     /// Columns for `n` envs, zero-filled; `finals`: with the final observations and infos.
-    pub fn zeroed(n: usize, finals: bool) -> Self {
-        Self {
-            obs: vec![0.0; n * OBS_DIM],
-            reward: vec![0.0; n],
-            terminated: vec![false; n],
-            truncated: vec![false; n],
-            info: InfoColumns::zeroed(n),
-            finals: finals.then(|| FinalColumns {
-                has_final: vec![false; n],
-                obs: vec![0.0; n * OBS_DIM],
-                info: InfoColumns::zeroed(n),
-            }),
-        }
+    /// An [`crate::RmpError::OutOfMemory`] if the memory is not there.
+    pub fn zeroed(n: usize, finals: bool) -> Result<Self> {
+        let finals = if finals {
+            Some(FinalColumns {
+                has_final: try_vec("num_envs", n, false)?,
+                obs: try_vec("num_envs", n * OBS_DIM, 0.0)?,
+                info: InfoColumns::zeroed(n)?,
+            })
+        } else {
+            None
+        };
+        Ok(Self {
+            obs: try_vec("num_envs", n * OBS_DIM, 0.0)?,
+            reward: try_vec("num_envs", n, 0.0)?,
+            terminated: try_vec("num_envs", n, false)?,
+            truncated: try_vec("num_envs", n, false)?,
+            info: InfoColumns::zeroed(n)?,
+            finals,
+        })
     }
 
     /// The columns of `outs`.
@@ -95,14 +102,14 @@ impl OutputColumns {
     /// ```
     /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig, OutputColumns, OBS_DIM};
     /// let env = BatchEnv::new(EnvConfig::default(), 3, 0, AutoresetMode::NextStep, 1).unwrap();
-    /// let c = OutputColumns::gather(env.outputs(), false);
+    /// let c = OutputColumns::gather(env.outputs(), false).unwrap();
     /// assert_eq!(c.obs[OBS_DIM..2 * OBS_DIM], env.outputs()[1].obs);
     /// assert_eq!(c.info.tilt_deg[2], env.outputs()[2].info.tilt_deg);
     /// ```
-    pub fn gather(outs: &[EnvOutput], finals: bool) -> Self {
-        let mut c = Self::zeroed(outs.len(), finals);
+    pub fn gather(outs: &[EnvOutput], finals: bool) -> Result<Self> {
+        let mut c = Self::zeroed(outs.len(), finals)?;
         c.as_mut().write(outs);
-        c
+        Ok(c)
     }
 
     /// Number of envs.

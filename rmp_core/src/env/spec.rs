@@ -1,7 +1,9 @@
 //! The task `RMPBalance-v0`, declared apart from its reset/step logic (in the manner
 //! of envpool's specs): every default, limit and weight lives in [`EnvConfig`].
 
+use crate::bounds;
 use crate::control::{Gains, Targets};
+use crate::env::observation::{OMEGA_LIMIT, RHO_DOT_LIMIT, S_DOT_LIMIT};
 use crate::error::{self, Result, RmpError};
 use crate::integrator::Integrator;
 use crate::model::{Model, Params};
@@ -46,13 +48,15 @@ pub struct StartDistribution {
     pub rho_spread: f64,
     /// Each `s_i − s_e,i` is uniform in `±s_spread` (m).
     pub s_spread: f64,
-    /// `ρ̇` is uniform in `±rho_dot_max` (m/s).
+    /// `ρ̇` is uniform in `±rho_dot_max` (m/s), at most `RHO_DOT_LIMIT` (5 m/s).
     pub rho_dot_max: f64,
-    /// Each component of `Ω_L` is uniform in `±omega_l_max` (rad/s).
+    /// Each component of `Ω_L` is uniform in `±omega_l_max` (rad/s), at most
+    /// `OMEGA_LIMIT` (50 rad/s).
     pub omega_l_max: f64,
-    /// Each component of `Ω_PL` is uniform in `±omega_pl_max` (rad/s).
+    /// Each component of `Ω_PL` is uniform in `±omega_pl_max` (rad/s), at most
+    /// `OMEGA_LIMIT` (50 rad/s).
     pub omega_pl_max: f64,
-    /// Each `ṡ_i` is uniform in `±s_dot_max` (m/s).
+    /// Each `ṡ_i` is uniform in `±s_dot_max` (m/s), at most `S_DOT_LIMIT` (5 m/s).
     pub s_dot_max: f64,
 }
 
@@ -150,9 +154,10 @@ pub struct EnvConfig {
     pub targets: Targets,
     /// Integration scheme.
     pub integrator: Integrator,
-    /// Control period (s): 0.02, i.e. 50 Hz.
+    /// Control period (s): 0.02, i.e. 50 Hz; at most [`bounds::MAX_DT`].
     pub dt: f64,
-    /// Integrator steps per control step: 2, a physics step of 0.01 s.
+    /// Integrator steps per control step: 2, a physics step of 0.01 s; at most
+    /// [`bounds::MAX_SUBSTEPS`].
     pub substeps: u32,
     /// Episode length in control steps before truncation: 1000 (20 s).
     pub max_episode_steps: u32,
@@ -221,9 +226,8 @@ impl EnvConfig {
         self.params.validate()?;
         self.targets.validate(&self.params)?;
         error::positive("dt", self.dt)?;
-        if self.substeps == 0 {
-            return Err(RmpError::Invalid { field: "substeps".into(), why: "must be at least 1".into() });
-        }
+        error::in_range("dt", self.dt, 0.0, bounds::MAX_DT)?;
+        error::count_in("substeps", self.substeps.into(), 1, bounds::MAX_SUBSTEPS.into())?;
         if self.max_episode_steps == 0 {
             return Err(RmpError::Invalid {
                 field: "max_episode_steps".into(),
@@ -241,16 +245,14 @@ impl EnvConfig {
         }
         let st = &self.start;
         error::in_range("start.max_tilt_deg", st.max_tilt_deg, 0.0, 89.0)?;
-        for (f, v) in [
-            ("start.rho_spread", st.rho_spread),
-            ("start.s_spread", st.s_spread),
-            ("start.rho_dot_max", st.rho_dot_max),
-            ("start.omega_l_max", st.omega_l_max),
-            ("start.omega_pl_max", st.omega_pl_max),
-            ("start.s_dot_max", st.s_dot_max),
-        ] {
-            nonneg(f, v)?;
-        }
+        nonneg("start.rho_spread", st.rho_spread)?;
+        nonneg("start.s_spread", st.s_spread)?;
+        // A start rate past the observation bound would end the episode at its first
+        // step (`velocity_limit`), so the bound of each rate is its observation bound.
+        error::in_range("start.rho_dot_max", st.rho_dot_max, 0.0, RHO_DOT_LIMIT)?;
+        error::in_range("start.omega_l_max", st.omega_l_max, 0.0, OMEGA_LIMIT)?;
+        error::in_range("start.omega_pl_max", st.omega_pl_max, 0.0, OMEGA_LIMIT)?;
+        error::in_range("start.s_dot_max", st.s_dot_max, 0.0, S_DOT_LIMIT)?;
         let p = &self.params;
         let t = &self.targets;
         if t.rho_e - st.rho_spread < p.rho_min || t.rho_e + st.rho_spread > p.rho_max {

@@ -5,7 +5,7 @@
 use crate::env::EnvConfig;
 use crate::lanes::Real;
 use crate::math::axis_angle;
-use crate::model::{Inertial, Model, Params, State, cardan_attitude, solve_spd3};
+use crate::model::{Inertial, Model, Params, State, cardan_attitude, cardan_rate_correction, solve_spd3};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -147,10 +147,7 @@ pub fn apply_push(params: &Params, model: Model, x: &mut State, impulse: &Vector
     let moment = Vector3::new(-x.rho * j.y, x.rho * j.x, 0.0); // ρ e3 × j
     let mut d_omega = solve_spd3(&j_l, &moment);
     if model == Model::TwoDofAnkle {
-        let beta = crate::model::cardan_beta(&x.r_l);
-        let n = Vector3::new(-beta.sin(), 0.0, beta.cos());
-        let y = solve_spd3(&j_l, &n);
-        d_omega -= y * (n.dot(&d_omega) / n.dot(&y));
+        d_omega = cardan_rate_correction(params, x, &d_omega);
     }
     x.rho_dot += j.z / params.total_mass();
     x.omega_l += d_omega;

@@ -101,6 +101,58 @@ pub fn cardan_angles(r_l: &Matrix3<f64>) -> (f64, f64) {
     (r_l[(2, 1)].atan2(r_l[(1, 1)]), cardan_beta(r_l))
 }
 
+/// The rate change `ΔΩ_L` that removes the two-DOF ankle's forbidden component from
+/// `Ω_L + d_omega`: the impulse along `n(β)` that keeps `nᵀ Ω_L = 0` and is smallest in
+/// the leg's kinetic-energy metric `J_L(ρ)` (Gauss's principle for an impulse), added to
+/// `d_omega`. With `d_omega = 0` it projects `Ω_L` itself onto the allowed rates.
+pub(crate) fn cardan_rate_correction(params: &Params, x: &State, d_omega: &Vector3<f64>) -> Vector3<f64> {
+    let beta = cardan_beta(&x.r_l);
+    let n = Vector3::new(-beta.sin(), 0.0, beta.cos());
+    let y = solve_spd3(&params.j_l(x.rho), &n);
+    d_omega - y * (n.dot(&(x.omega_l + d_omega)) / n.dot(&y))
+}
+
+/// Put a two-DOF-ankle state back onto its joint. The equations hold the joint at the
+/// acceleration level only, so over a long run `R_L` drifts off the Cardan family
+/// (`(R_L)₁₂ ≠ 0`) and `Ω_L` off the allowed rates (`nᵀ Ω_L ≠ 0`) by round-off that
+/// accumulates (6.5e-6 after 3000 s with pushes). This sets `R_L` to the attitude of its
+/// own Cardan angles (exact for members of the family, since `cardan_angles` reads
+/// entries that determine `α` and `β` for every `R_L` of it) and removes `nᵀ Ω_L` by the
+/// impulse of [`cardan_rate_correction`], which leaves the PMA's inertial rate `Ω_P`
+/// unchanged (`ΔΩ_PL = −R_PLᵀ ΔΩ_L`, as for a push: the hip transmits no torque).
+///
+/// # Example
+/// ```
+/// use rmp_core::{Model, Params, model::{cardan_attitude, project_onto_cardan}};
+/// let p = Params::default();
+/// let mut x = rmp_core::scenario::paper_initial_state();
+/// x.r_l = cardan_attitude(3.0, 0.2);
+/// x.r_l[(0, 1)] += 1e-5; // drifted off the family
+/// x.omega_l = nalgebra::Vector3::new(0.1, 0.2, 0.3); // not an allowed rate
+/// assert!(x.validate_for(Model::TwoDofAnkle, &p).is_err());
+/// project_onto_cardan(&p, &mut x);
+/// assert!(x.validate_for(Model::TwoDofAnkle, &p).is_ok());
+/// ```
+pub fn project_onto_cardan(params: &Params, x: &mut State) {
+    let (alpha, beta) = cardan_angles(&x.r_l);
+    x.r_l = cardan_attitude(alpha, beta);
+    let d_omega = cardan_rate_correction(params, x, &Vector3::zeros());
+    x.omega_l += d_omega;
+    x.omega_pl -= x.r_pl.tr_mul(&d_omega);
+}
+
+impl Model {
+    /// Put a state back onto this model's joints after an integration step: the two-DOF
+    /// ankle's [`project_onto_cardan`]; nothing for the other models, whose joints the
+    /// integrator keeps exactly (SO(3) by RKMK4, `ṡ = 0` by construction). The envs do
+    /// this after every control step.
+    pub fn project(self, params: &Params, x: &mut State) {
+        if self == Model::TwoDofAnkle {
+            project_onto_cardan(params, x);
+        }
+    }
+}
+
 /// The leg attitude `exp(α e1^×) exp(β e2^×)` of the two-DOF ankle. Its members
 /// are exactly the rotations with `(R_L)₁₂ = 0`.
 ///

@@ -5,9 +5,11 @@ mod energy;
 mod params;
 mod state;
 
+pub(crate) use dynamics::cardan_rate_correction;
 pub(crate) use dynamics::solve_spd3;
 pub use dynamics::{
     Derivative, DerivativeOf, Model, cardan_angles, cardan_attitude, cardan_beta, derivative, derivative_of,
+    project_onto_cardan,
 };
 pub use energy::{energy, kinetic_energy, kinetic_energy_of, potential_energy, potential_energy_of, power};
 pub use params::{Inertial, Params};

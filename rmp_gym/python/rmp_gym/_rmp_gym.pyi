@@ -14,6 +14,9 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ACT_DIM",
+    "MAX_ENVS",
+    "MAX_SUBSTEPS",
+    "MAX_THREADS",
     "OBS_DIM",
     "STATE_LEN",
     "BatchEnv",
@@ -30,6 +33,7 @@ __all__ = [
     "observation_bounds",
     "paper_initial_state",
     "power",
+    "project_onto_joint",
     "step",
     "theorem1",
     "tilt_deg",
@@ -46,6 +50,12 @@ ACT_DIM: int
 """Length of the action vector (7)."""
 STATE_LEN: int
 """Length of the flat state vector (32)."""
+MAX_ENVS: int
+"""Most envs in one batch (2**24; ``rmp_core::bounds``)."""
+MAX_THREADS: int
+"""Most worker threads of a batch step (256)."""
+MAX_SUBSTEPS: int
+"""Most integrator steps per control step or per ``step`` call (10 000)."""
 __version__: str
 """Version of the compiled crate."""
 
@@ -179,6 +189,14 @@ def step(
     substeps: int = 1,
 ) -> NDArray[np.float64]:
     """Advance by ``dt`` in ``substeps`` integrator steps under the held ``input``."""
+
+def project_onto_joint(
+    state: NDArray[np.float64],
+    params_json: str | None = None,
+    model: str | None = None,
+) -> NDArray[np.float64]:
+    """The state put back onto the model's joints (the two-DOF ankle's Cardan family and
+    allowed rates), as the envs do after every control step."""
 
 def energy(state: NDArray[np.float64], params_json: str | None = None) -> float:
     """Total energy ``E = T + V_grav``."""

@@ -34,6 +34,7 @@ __all__ = [
     "paper_initial_state",
     "paper_scenario",
     "power",
+    "project_onto_joint",
     "step",
     "theorem1",
     "tilt_deg",
@@ -182,6 +183,22 @@ def step(
         as_state_array(state), _input(input), dt, _p(params), model, integrator, substeps
     )
     return State.from_array(x)
+
+
+def project_onto_joint(
+    state: StateLike, *, params: Params = None, model: str | None = None
+) -> State:
+    """The state put back onto the model's joints, as the environments do after every
+    control step. The two-DOF ankle's joint is held by the equations at the acceleration
+    level only, so RKMK4's truncation error lets ``R_L`` drift off the Cardan family
+    (``(R_L)₁₂ ≠ 0``) and ``Ω_L`` off the allowed rates (``nᵀ Ω_L ≠ 0``) by about 1e-10 a
+    step; this sets ``R_L`` to the attitude of its own Cardan angles and removes
+    ``nᵀ Ω_L`` by the ankle impulse that is smallest in the leg's kinetic energy, which
+    leaves the PMA's inertial rate unchanged. The other models' states come back as
+    they are."""
+    return State.from_array(
+        _rmp_gym.project_onto_joint(as_state_array(state), _p(params), model)
+    )
 
 
 def energy(state: StateLike, *, params: Params = None) -> float:

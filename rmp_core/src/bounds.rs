@@ -1,0 +1,31 @@
+//! Every size and count a caller can ask for, with its upper bound. A request past a
+//! bound is an [`RmpError::Invalid`](crate::RmpError::Invalid) naming the field, never
+//! an abort or a hang; memory within the bounds is still allocated fallibly
+//! ([`RmpError::OutOfMemory`](crate::RmpError::OutOfMemory)).
+//!
+//! | bound | value | why |
+//! |---|---|---|
+//! | [`MAX_ENVS`] | 2²⁴ envs in one batch | ≈ 10 GB of state and outputs at 584 B an env |
+//! | [`MAX_THREADS`] | 256 worker threads | an OS thread each; more than any CPU of today |
+//! | [`MAX_SUBSTEPS`] | 10 000 integrator steps per control step or `physics.step` | a control step stays under about 10 ms per env |
+//! | [`MAX_DT`] | 1 s control period | a balance loop runs at ≥ 1 Hz; past that RKMK4's error is no longer small |
+//! | [`MAX_STEPS_PER_CALL`] | 10⁹ integrator steps in one `closed_loop` | about 15 min on one core; Ctrl-C works throughout |
+//! | [`MAX_RECORDS`] | 10⁷ recorded samples in one `closed_loop` | ≈ 3.4 GB of output arrays |
+
+/// Most envs in one batch.
+pub const MAX_ENVS: usize = 1 << 24;
+
+/// Most worker threads of a batch step.
+pub const MAX_THREADS: usize = 256;
+
+/// Most integrator steps per control step (`EnvConfig::substeps`) or per `physics.step`.
+pub const MAX_SUBSTEPS: u32 = 10_000;
+
+/// Longest control period `EnvConfig::dt` (s).
+pub const MAX_DT: f64 = 1.0;
+
+/// Most integrator steps in one closed-loop run (`duration / h`).
+pub const MAX_STEPS_PER_CALL: f64 = 1e9;
+
+/// Most recorded samples of one closed-loop run (`duration / record_every + 1`).
+pub const MAX_RECORDS: f64 = 1e7;
