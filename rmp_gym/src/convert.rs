@@ -7,6 +7,7 @@
 
 use crate::errors::invalid;
 use nalgebra::{Matrix3, Vector3};
+use numpy::{Element, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::PyResult;
 use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
 use serde::de::DeserializeOwned;
@@ -30,6 +31,25 @@ pub fn state_to_vec(x: &State) -> [f64; STATE_LEN] {
         v[29 + i] = x.s_dot[i];
     }
     v
+}
+
+/// The values of a 1-D array in index order, whatever its strides (a copy, taken while
+/// the GIL is held).
+pub fn values1<T: Element + Copy>(a: &PyReadonlyArray1<'_, T>) -> Vec<T> {
+    match a.as_slice() {
+        Ok(s) => s.to_vec(),
+        Err(_) => a.as_array().iter().copied().collect(),
+    }
+}
+
+/// The rows of a 2-D array, row after row (C order), whatever its memory layout: a
+/// Fortran-ordered or strided array is read by index, never in memory order. A copy,
+/// taken while the GIL is held, so that no other thread can change it afterwards.
+pub fn rows2<T: Element + Copy>(a: &PyReadonlyArray2<'_, T>) -> Vec<T> {
+    match a.as_slice() {
+        Ok(s) if a.is_c_contiguous() => s.to_vec(),
+        _ => a.as_array().iter().copied().collect(),
+    }
 }
 
 /// Unflatten a state (not validated).

@@ -54,6 +54,13 @@ impl PyBatchEnv {
         self.inner.config().to_json()
     }
 
+    /// Replace the configuration (JSON, validated first: an error changes nothing);
+    /// running episodes continue under it, so callers reset next.
+    fn set_config(&mut self, config_json: &str) -> PyResult<()> {
+        let config = guard(|| convert::config(Some(config_json)))?;
+        guard(|| self.inner.set_config(config))
+    }
+
     /// Worker threads a step may use.
     #[getter]
     fn threads(&self) -> usize {
@@ -108,7 +115,7 @@ impl PyBatchEnv {
         index: usize,
         state: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<ResetResult<'py>> {
-        let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
+        let x = convert::vec_to_state(&convert::values1(&state))?;
         guard(|| self.inner.reset_to_state(index, &x))?;
         reset_result(py, OutputColumns::gather(self.inner.outputs(), false))
     }
@@ -128,11 +135,13 @@ impl PyBatchEnv {
                 format!("expected shape ({}, {ACT_DIM}), got {shape:?}", self.inner.num_envs()),
             ));
         }
-        let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
+        // In C order whatever the layout (a Fortran-ordered array is not read in memory
+        // order), and copied before the GIL is released.
+        let a = convert::rows2(&actions);
         let inner = &mut self.inner;
         let same_step = inner.autoreset() == AutoresetMode::SameStep;
         // Step, and write the columns, with the GIL released.
-        let columns = py.detach(|| guard(|| inner.step_columns(a, same_step)))?;
+        let columns = py.detach(|| guard(|| inner.step_columns(&a, same_step)))?;
         step_result(py, columns)
     }
 

@@ -19,7 +19,7 @@ type Arrays2<'py, T> = (Bound<'py, PyArray2<T>>, Bound<'py, PyArray2<T>>);
 type Inputs<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 fn state_arg(state: &PyReadonlyArray1<'_, f64>) -> PyResult<State> {
-    vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)
+    vec_to_state(&convert::values1(state))
 }
 
 fn checked_state(state: &PyReadonlyArray1<'_, f64>, params: &rmp_core::Params) -> PyResult<State> {
@@ -39,9 +39,11 @@ fn checked_state_for(
 }
 
 fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
-    let u = input.as_slice().map_err(|e| invalid("input", e))?;
-    let a: [f64; 7] =
-        u.try_into().map_err(|_| invalid("input", format!("expected 7 values, got {}", u.len())))?;
+    let u = convert::values1(input);
+    let a: [f64; 7] = u
+        .as_slice()
+        .try_into()
+        .map_err(|_| invalid("input", format!("expected 7 values, got {}", u.len())))?;
     if a.iter().any(|v| !v.is_finite()) {
         return Err(invalid("input", "contains a non-finite value"));
     }
@@ -93,12 +95,18 @@ pub fn validate_config(config_json: Option<&str>) -> PyResult<String> {
     Ok(guard(|| convert::config(config_json))?.to_json())
 }
 
-/// Validate a state against the limits of `params_json`.
+/// Validate a state against the limits of `params_json` and the joints of `model`
+/// (what an env's `reset(options={"state": ...})` checks).
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None))]
-pub fn validate_state(state: PyReadonlyArray1<'_, f64>, params_json: Option<&str>) -> PyResult<()> {
+#[pyo3(signature = (state, params_json=None, model=None))]
+pub fn validate_state(
+    state: PyReadonlyArray1<'_, f64>,
+    params_json: Option<&str>,
+    model: Option<&str>,
+) -> PyResult<()> {
     let p = guard(|| convert::params(params_json))?;
-    checked_state(&state, &p).map(|_| ())
+    let m = guard(|| convert::model(model))?;
+    checked_state_for(&state, &p, m).map(|_| ())
 }
 
 /// Lower and upper bounds of the observation box of a configuration.
@@ -245,10 +253,15 @@ pub fn theorem1<'py>(
     Ok((u.f_l, arr(py, u.tau_l.as_slice()), arr(py, u.u_s.as_slice())))
 }
 
-/// Tilt from upright (degrees).
+/// Tilt from upright (degrees); `R_L` must be a rotation (a reflection or a zero
+/// matrix has no tilt).
 #[pyfunction]
 pub fn tilt_deg(state: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
-    Ok(state_arg(&state)?.tilt().to_degrees())
+    let x = state_arg(&state)?;
+    if !rmp_core::math::is_rotation(&x.r_l, rmp_core::math::ROTATION_TOL) {
+        return Err(invalid("state.r_l", "not a rotation (orthogonal, determinant 1)"));
+    }
+    Ok(x.tilt().to_degrees())
 }
 
 /// The linearisation `(A, B)` at `(state, input)` in local coordinates (20 × 20, 20 × 7).
@@ -338,7 +351,13 @@ pub fn actions_to_inputs<'py>(
     if shape.len() != 2 || shape[1] != ACT_DIM {
         return Err(invalid("actions", format!("expected shape (N, {ACT_DIM}), got {shape:?}")));
     }
-    let a = actions.as_slice().map_err(|e| invalid("actions", e))?;
+    let a = convert::rows2(&actions);
+    if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+        return Err(invalid(
+            "actions",
+            format!("non-finite value at row {}, component {}", k / ACT_DIM, k % ACT_DIM),
+        ));
+    }
     let mut out = Vec::with_capacity(a.len());
     for row in a.chunks_exact(ACT_DIM) {
         let mut r: [f32; ACT_DIM] = row.try_into().expect("chunk of ACT_DIM");
@@ -379,11 +398,17 @@ impl Theorem1Expert {
         if shape.len() != 2 || shape[1] != OBS_DIM {
             return Err(invalid("obs", format!("expected shape (N, {OBS_DIM}), got {shape:?}")));
         }
-        let o = obs.as_slice().map_err(|e| invalid("obs", e))?;
+        let o = convert::rows2(&obs);
+        if let Some(k) = o.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                "obs",
+                format!("non-finite value at row {}, component {}", k / OBS_DIM, k % OBS_DIM),
+            ));
+        }
         let mut out = vec![0f32; shape[0] * ACT_DIM];
         py.detach(|| {
             guard(|| {
-                core_expert(&self.config, &self.gains, o, &mut out);
+                core_expert(&self.config, &self.gains, &o, &mut out);
                 Ok(())
             })
         })?;

@@ -780,6 +780,28 @@ impl BatchEnv {
             outputs: s.outputs,
         })
     }
+
+    /// Replace the configuration, validated first (an error changes nothing). States,
+    /// generators and counters are kept: episodes under way continue with the new
+    /// configuration, so a front end that promises "from the next reset" resets next.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig};
+    /// let mut env = BatchEnv::new(EnvConfig::default(), 2, 0, AutoresetMode::NextStep, 1).unwrap();
+    /// let mut c = *env.config();
+    /// c.start.max_tilt_deg = 5.0;
+    /// env.set_config(c).unwrap();
+    /// assert_eq!(env.config().start.max_tilt_deg, 5.0);
+    /// c.dt = -1.0;
+    /// assert!(env.set_config(c).is_err());
+    /// assert_eq!(env.config().dt, 0.02);
+    /// ```
+    pub fn set_config(&mut self, config: EnvConfig) -> Result<()> {
+        config.validate()?;
+        self.config = config;
+        Ok(())
+    }
 }
 
 impl Clone for BatchEnv {

@@ -2,7 +2,7 @@
 
 use crate::env::EnvConfig;
 use crate::env::observation::rates_within_limits;
-use crate::model::{Params, State};
+use crate::model::{Model, Params, State};
 use serde::{Deserialize, Serialize};
 
 /// Why an episode terminated (`info["reason"]`).
@@ -66,7 +66,10 @@ pub(crate) fn limit_reason(params: &Params, x: &State) -> Termination {
 /// * leg length `c = min(1, ((ρ − ρ_e)/rho_scale)²)`,
 /// * proof masses `c = min(1, ‖s − s_e‖² / s_scale²)`,
 /// * motion `c = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)`,
-/// * effort `c = ‖a‖²/7` for the clipped action `a ∈ [-1, 1]^7`.
+/// * effort `c = ‖a‖²/7` for the clipped action `a ∈ [-1, 1]^7`; with
+///   [`Model::FixedMasses`] the proof-mass components `a_4..a_6` (which move nothing)
+///   cost nothing, so `c = (a_0² + … + a_3²)/7`, what the same leg and ankle actions
+///   cost in the full model.
 ///
 /// Heading does not enter: `Φ` depends on `Γ_L` alone.
 #[inline]
@@ -86,12 +89,24 @@ pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32;
         + x.omega_l.norm_squared()
         + 0.25 * x.omega_pl.norm_squared()
         + 4.0 * x.s_dot.norm_squared();
-    let effort = action.iter().map(|a| (*a as f64) * (*a as f64)).sum::<f64>() / 7.0;
+    let effort =
+        action[..effort_components(config.model)].iter().map(|a| (*a as f64) * (*a as f64)).sum::<f64>()
+            / 7.0;
     1.0 - w.tilt * tilt
         - w.rho * (dr * dr).min(1.0)
         - w.s * ds.min(1.0)
         - w.velocity * motion.min(1.0)
         - w.effort * effort.min(1.0)
+}
+
+/// The action components the effort term charges: all seven, or the leg force and
+/// ankle torque alone when the proof masses are fixed (their forces do nothing).
+#[inline]
+pub fn effort_components(model: Model) -> usize {
+    match model {
+        Model::FixedMasses => 4,
+        Model::Full | Model::TwoDofAnkle => 7,
+    }
 }
 
 /// Balanced: upright within `success.tilt_deg`, `‖Ω_L‖ ≤ success.omega_l`, and

@@ -73,6 +73,9 @@ class BatchEnv:
     def config_json(self) -> str:
         """The validated configuration, as JSON."""
 
+    def set_config(self, config_json: str) -> None:
+        """Replace the configuration (validated first: an error changes nothing);
+        running episodes continue under it, so callers reset next."""
     @property
     def threads(self) -> int:
         """Worker threads a step may use (results do not depend on it)."""
@@ -149,7 +152,9 @@ def validate_targets(targets_json: str | None = None, params_json: str | None = 
 def validate_config(config_json: str | None = None) -> str:
     """Validate an env configuration; the complete one as JSON."""
 
-def validate_state(state: NDArray[np.float64], params_json: str | None = None) -> None:
+def validate_state(
+    state: NDArray[np.float64], params_json: str | None = None, model: str | None = None
+) -> None:
     """Validate a flat state against the limits of ``params_json``."""
 
 def observation_bounds(
