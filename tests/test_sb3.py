@@ -84,7 +84,8 @@ def test_evaluate_expert() -> None:
 
 def test_expert_finds_config_through_wrappers() -> None:
     base = RMPVecEnv(num_envs=2, seed=0, gains={"k": 2.0})
-    wrapped = VecNormalize(VecMonitor(base))
+    # Wrappers that leave the observations raw (VecNormalize only scaling rewards).
+    wrapped = VecNormalize(VecMonitor(base), norm_obs=False)
     assert Theorem1Policy(wrapped).config == base.config
     assert Theorem1Policy(wrapped).gains["k"] == 2.0
 

@@ -2,14 +2,20 @@
 
 The Rust serde structs are the one source of truth: Python merges keyword arguments
 into their defaults, sends them as JSON, and gets back the complete, validated
-configuration (an unknown key or a bad value raises ``ValueError`` naming the field).
+configuration (an unknown key or a bad value raises ``ValueError`` naming the field;
+a section that is not a dict raises ``TypeError`` naming it).
+
+Envs report their configuration read-only (:func:`freeze`): editing it would change
+nothing in the env, so it raises ``TypeError``; ``copy.deepcopy`` (or :func:`thaw`) gives
+an editable plain copy, and runtime changes go through the envs' ``set_config``.
 """
 
 from __future__ import annotations
 
 import copy
 import json
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -18,23 +24,90 @@ from rmp_gym import _rmp_gym
 _PARAMS, _GAINS, _TARGETS, _CONFIG = (json.loads(s) for s in _rmp_gym.defaults_json())
 
 
+def _read_only(self: Any, *args: Any, **kwargs: Any) -> NoReturn:
+    raise TypeError(
+        "config is read-only: the env would not see the change; use the env's "
+        "set_config(...) (applied at the next reset), or copy.deepcopy(config) for a copy"
+    )
+
+
+class FrozenDict(dict):  # type: ignore[type-arg]
+    """A read-only ``dict`` (JSON-serialisable, equal to the plain dict it holds)."""
+
+    __setitem__ = __delitem__ = __ior__ = _read_only
+    clear = pop = popitem = setdefault = update = _read_only
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> dict[str, Any]:
+        return thaw(self)  # type: ignore[no-any-return]
+
+    def copy(self) -> dict[str, Any]:  # type: ignore[override]
+        return thaw(self)  # type: ignore[no-any-return]
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (freeze, (thaw(self),))
+
+
+class FrozenList(list):  # type: ignore[type-arg]
+    """A read-only ``list`` (a vector or matrix of a frozen configuration)."""
+
+    __setitem__ = __delitem__ = __iadd__ = __imul__ = _read_only
+    append = extend = insert = pop = remove = clear = sort = reverse = _read_only
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> list[Any]:
+        return thaw(self)  # type: ignore[no-any-return]
+
+    def copy(self) -> list[Any]:  # type: ignore[override]
+        return thaw(self)  # type: ignore[no-any-return]
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (freeze, (thaw(self),))
+
+
+def freeze(value: Any) -> Any:
+    """A read-only view of a configuration (nested dicts and lists frozen)."""
+    if isinstance(value, Mapping):
+        return FrozenDict({k: freeze(v) for k, v in value.items()})
+    if isinstance(value, list | tuple):
+        return FrozenList(freeze(v) for v in value)
+    return value
+
+
+def thaw(value: Any) -> Any:
+    """A plain, editable deep copy of a (frozen or not) configuration."""
+    if isinstance(value, Mapping):
+        return {k: thaw(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [thaw(v) for v in value]
+    return copy.deepcopy(value)
+
+
 def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
         return {k: _jsonable(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [_jsonable(v) for v in value]
     return value
 
 
-def _merge(base: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
-    out = copy.deepcopy(base)
+def _check_mapping(value: Any, field: str) -> None:
+    if not isinstance(value, Mapping):
+        raise TypeError(f"{field}: expected a dict, got {type(value).__name__} {value!r}")
+
+
+def _merge(base: dict[str, Any], overrides: Any, field: str = "") -> dict[str, Any]:
+    """``base`` with ``overrides`` merged in key by key; a section of ``base`` (a dict)
+    can only be overridden by a dict (``TypeError`` naming it otherwise)."""
+    _check_mapping(overrides, field or "config")
+    out = thaw(base)
     for key, value in overrides.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
+        path = f"{field}.{key}" if field else str(key)
+        if isinstance(out.get(key), dict):
+            _check_mapping(value, path)
+            out[key] = _merge(out[key], value, path)
         else:
             out[key] = _jsonable(value)
     return out
@@ -61,21 +134,23 @@ def default_config() -> dict[str, Any]:
 def make_config(config: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """The complete, validated configuration: defaults, then ``config``, then keyword
     overrides, merged key by key (nested dicts too)."""
-    merged = _merge(_merge(_CONFIG, config or {}), overrides)
+    merged = _merge(_merge(_CONFIG, {} if config is None else config), overrides)
     _check_finite(merged, "")
     return json.loads(_rmp_gym.validate_config(json.dumps(merged)))
 
 
 def make_params(params: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """Complete, validated physical parameters (defaults: the paper's Section 5)."""
-    merged = _merge(_merge(_PARAMS, params or {}), overrides)
+    merged = _merge(
+        _merge(_PARAMS, {} if params is None else params, "params"), overrides, "params"
+    )
     _check_finite(merged, "params")
     return json.loads(_rmp_gym.validate_params(json.dumps(merged)))
 
 
 def make_gains(gains: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """Complete, validated Theorem 1 gains (defaults: the paper's Section 5)."""
-    merged = _merge(_merge(_GAINS, gains or {}), overrides)
+    merged = _merge(_merge(_GAINS, {} if gains is None else gains, "gains"), overrides, "gains")
     _check_finite(merged, "gains")
     return json.loads(_rmp_gym.validate_gains(json.dumps(merged)))
 
@@ -84,7 +159,9 @@ def make_targets(
     targets: dict[str, Any] | None = None, params: dict[str, Any] | None = None, **overrides: Any
 ) -> dict[str, Any]:
     """Complete, validated targets ``rho_e``, ``s_e``, ``e2`` (checked against ``params``)."""
-    merged = _merge(_merge(_TARGETS, targets or {}), overrides)
+    merged = _merge(
+        _merge(_TARGETS, {} if targets is None else targets, "targets"), overrides, "targets"
+    )
     _check_finite(merged, "targets")
     return json.loads(_rmp_gym.validate_targets(json.dumps(merged), dumps(make_params(params))))
 

@@ -11,41 +11,125 @@ expert policies alike::
     env = RMPVecEnv(num_envs=8, seed=0)
     mean, std = evaluate_policy(Theorem1Policy(env), env, n_eval_episodes=16)
 
-The expert needs raw observations: give it an unnormalised env, not a ``VecNormalize``.
+The law needs raw observations. Given an env whose observations a wrapper changes (SB3's
+``VecNormalize`` with ``norm_obs``, Gymnasium's ``NormalizeObservation`` or any
+observation wrapper, a changed observation space), the expert refuses to be built
+(``ValueError``): build it on the env under the wrapper and feed it raw observations
+(e.g. ``VecNormalize.get_original_obs()``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config, make_gains
+from rmp_gym.config import dumps, make_config, make_gains, thaw
 
 __all__ = ["Theorem1Policy"]
 
 
+def _sb3_vec_env_types() -> tuple[Any, ...]:
+    try:
+        from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+    except ImportError:  # SB3 is an optional dependency
+        return ()
+    return VecEnv, VecEnvWrapper, VecNormalize
+
+
+def _refuse(what: str) -> None:
+    raise ValueError(
+        f"env: {what} changes the observations, but Theorem 1 needs raw ones; build the "
+        "expert on the env under that wrapper and give it raw observations "
+        "(e.g. VecNormalize.get_original_obs())"
+    )
+
+
+def _check_single(env: gym.Env[Any, Any], box: gym.spaces.Box) -> None:
+    """A Gymnasium wrapper chain leaves the observations as the env makes them."""
+    while isinstance(env, gym.Wrapper):
+        if isinstance(env, gym.ObservationWrapper):
+            _refuse(type(env).__name__)
+        if env.observation_space != box:
+            _refuse(f"{type(env).__name__} (a changed observation space)")
+        env = env.env
+
+
+def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
+    """Refuse a source whose observations are not the env's raw ones."""
+    from rmp_gym.envs.base import spaces_for
+
+    box, _ = spaces_for(config)
+    sb3 = _sb3_vec_env_types()
+    if sb3 and isinstance(source, sb3[0]):  # an SB3 VecEnv, wrappers first
+        venv: Any = source
+        while isinstance(venv, sb3[1]):
+            if isinstance(venv, sb3[2]) and venv.norm_obs:
+                _refuse("VecNormalize (norm_obs=True)")
+            if venv.observation_space != box:
+                _refuse(f"{type(venv).__name__} (a changed observation space)")
+            venv = venv.venv
+        if venv.observation_space != box:
+            _refuse(f"{type(venv).__name__} (a changed observation space)")
+        for env in getattr(venv, "envs", ()):  # DummyVecEnv's single envs
+            _check_single(env, box)
+    elif isinstance(source, gym.vector.VectorEnv):
+        env = source
+        while isinstance(env, gym.vector.VectorWrapper):
+            if isinstance(env, gym.vector.VectorObservationWrapper):
+                _refuse(type(env).__name__)
+            if env.single_observation_space != box:
+                _refuse(f"{type(env).__name__} (a changed observation space)")
+            env = env.env
+        if env.single_observation_space != box:
+            _refuse(f"{type(env).__name__} (a changed observation space)")
+        for sub in getattr(env, "envs", ()):  # SyncVectorEnv's single envs
+            _check_single(sub, box)
+    elif isinstance(source, gym.Env):
+        _check_single(source, box)
+
+
 def _config_of(source: Any) -> dict[str, Any]:
+    """The configuration of a config dict, an env, a Gymnasium vector env or an SB3
+    ``VecEnv`` (wrapped or not); every env of a vector env must run the same task."""
     if source is None:
         return make_config()
-    if isinstance(source, dict):
-        return make_config(source)
-    for obj in (source, getattr(source, "unwrapped", None)):
-        cfg = getattr(obj, "config", None)
-        if isinstance(cfg, dict):
-            return cfg
-    if hasattr(source, "get_attr"):  # an SB3 VecEnv wrapper chain
-        return source.get_attr("config", indices=[0])[0]
-    raise ValueError(f"env: cannot find an RMP configuration on {type(source).__name__}")
+    if isinstance(source, Mapping):
+        return make_config(thaw(source))
+    sb3 = _sb3_vec_env_types()
+    configs: list[Any]
+    unwrapped: Any
+    if sb3 and isinstance(source, sb3[0]):
+        configs = list(source.get_attr("config"))  # SB3: a list over all envs
+    elif isinstance(source, gym.vector.VectorEnv):
+        unwrapped = source.unwrapped
+        own = getattr(unwrapped, "config", None)
+        # Gymnasium's Sync/AsyncVectorEnv: a tuple over all envs, no `indices`.
+        configs = [own] if isinstance(own, Mapping) else list(unwrapped.get_attr("config"))
+    elif isinstance(getattr(getattr(source, "unwrapped", None), "config", None), Mapping):
+        configs = [source.unwrapped.config]
+    else:
+        raise ValueError(f"env: cannot find an RMP configuration on {type(source).__name__}")
+    if not configs or not all(isinstance(c, Mapping) for c in configs):
+        raise ValueError(f"env: cannot find an RMP configuration on {type(source).__name__}")
+    if any(thaw(c) != thaw(configs[0]) for c in configs[1:]):
+        raise ValueError("env: its envs run different tasks; build one expert per task")
+    config = thaw(configs[0])
+    _check_raw(source, config)
+    return config
 
 
 class Theorem1Policy:
     """The Lyapunov controller of Theorem 1 acting through the action box.
 
-    :param env: an RMP env, vector env, SB3 ``RMPVecEnv`` (wrapped or not), or a config
-        dict; ``None``: the default task.
+    :param env: an RMP env (wrapped or not), its native vector env, Gymnasium's
+        ``SyncVectorEnv``/``AsyncVectorEnv`` of it, an SB3 ``VecEnv`` (``RMPVecEnv``,
+        ``DummyVecEnv``, ``SubprocVecEnv``, wrapped or not), or a config dict; ``None``:
+        the default task. An env whose observations a wrapper changes is refused.
     :param gains: Theorem 1 gains (dict, merged into the task's); ``None``: the task's
         ``gains`` (by default the paper's).
     """
@@ -72,10 +156,12 @@ class Theorem1Policy:
                 f"observation: expected shape ({_rmp_gym.OBS_DIM},) or "
                 f"(N, {_rmp_gym.OBS_DIM}), got {obs.shape}"
             )
-        if not np.all(np.isfinite(obs)):
-            raise ValueError("observation: contains a non-finite value")
         single = obs.ndim == 1
-        batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
+        with np.errstate(over="ignore"):
+            batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
+        # Checked after the conversion: a float64 value beyond float32's range is inf.
+        if not np.all(np.isfinite(batch)):
+            raise ValueError("observation: contains a non-finite value (as float32)")
         actions = self._expert.actions(batch)
         return (actions[0] if single else actions), state
 

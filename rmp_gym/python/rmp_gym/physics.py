@@ -57,22 +57,19 @@ class State:
     s_dot: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
     def to_array(self) -> NDArray[np.float64]:
-        """Flat layout: ``ρ, ρ̇, R_L (row-major), Ω_L, R_PL (row-major), Ω_PL, s, ṡ``."""
+        """Flat layout: ``ρ, ρ̇, R_L (row-major), Ω_L, R_PL (row-major), Ω_PL, s, ṡ``.
+        Each field must hold real numbers of its shape (``TypeError``/``ValueError``
+        naming it: a string, a bool or a complex value is not converted)."""
         parts = [
-            [self.rho, self.rho_dot],
-            np.asarray(self.r_l, dtype=np.float64).reshape(9),
-            np.asarray(self.omega_l, dtype=np.float64).reshape(3),
-            np.asarray(self.r_pl, dtype=np.float64).reshape(9),
-            np.asarray(self.omega_pl, dtype=np.float64).reshape(3),
-            np.asarray(self.s, dtype=np.float64).reshape(3),
-            np.asarray(self.s_dot, dtype=np.float64).reshape(3),
+            real_array(getattr(self, name), f"state.{name}", shape)
+            for name, shape in _FIELD_SHAPES.items()
         ]
-        return np.concatenate([np.asarray(p, dtype=np.float64) for p in parts])
+        return np.concatenate([p.reshape(-1) for p in parts])
 
     @classmethod
     def from_array(cls, a: ArrayLike) -> State:
         """Inverse of :meth:`to_array`."""
-        v = np.asarray(a, dtype=np.float64)
+        v = real_array(a, "state")
         if v.shape != (32,):
             raise ValueError(f"state: expected 32 values, got shape {v.shape}")
         return cls(
@@ -99,9 +96,38 @@ class State:
 
 StateLike = State | ArrayLike
 
+_FIELD_SHAPES: dict[str, tuple[int, ...]] = {
+    "rho": (),
+    "rho_dot": (),
+    "r_l": (3, 3),
+    "omega_l": (3,),
+    "r_pl": (3, 3),
+    "omega_pl": (3,),
+    "s": (3,),
+    "s_dot": (3,),
+}
+
+
+def real_array(value: Any, field: str, shape: tuple[int, ...] | None = None) -> NDArray[np.float64]:
+    """``value`` as float64 if it holds real numbers (ints or floats, not bools, strings,
+    complex numbers or objects): ``TypeError`` naming ``field`` otherwise, and
+    ``ValueError`` if its size does not fit ``shape`` (a ``(3, 3)`` field may be given as
+    9 values)."""
+    a = np.asarray(value)
+    if a.dtype.kind not in "fiu":
+        raise TypeError(f"{field}: expected real numbers, got {a.dtype} ({value!r:.60})")
+    a = np.array(a, dtype=np.float64)
+    if shape is not None:
+        if a.size != int(np.prod(shape)) or (shape == () and a.ndim != 0):
+            raise ValueError(f"{field}: expected shape {shape}, got {a.shape}")
+        a = a.reshape(shape)
+    return a
+
 
 def as_state_array(state: StateLike | dict[str, Any]) -> NDArray[np.float64]:
-    """A state as the core's contiguous 32 × float64 array (validating the shape)."""
+    """A state as the core's contiguous 32 × float64 array (validating the shape and
+    that it holds real numbers: nothing is parsed from strings or cut from complex
+    values)."""
     if isinstance(state, State):
         return state.to_array()
     if isinstance(state, dict):
@@ -114,17 +140,23 @@ def as_state_array(state: StateLike | dict[str, Any]) -> NDArray[np.float64]:
         if "rho" not in state:
             raise ValueError("state: missing field 'rho'")
         return State(**state).to_array()
-    a = np.ascontiguousarray(state, dtype=np.float64)
+    a = real_array(state, "state")
     if a.shape != (32,):
         raise ValueError(f"state: expected a State or 32 values, got shape {a.shape}")
-    return a
+    return np.ascontiguousarray(a)
 
 
 def _input(u: Any) -> NDArray[np.float64]:
     if isinstance(u, tuple) and len(u) == 3:
         f_l, tau_l, u_s = u
-        u = np.concatenate([[f_l], np.asarray(tau_l).reshape(3), np.asarray(u_s).reshape(3)])
-    a = np.ascontiguousarray(u, dtype=np.float64)
+        u = np.concatenate(
+            [
+                real_array(f_l, "input.f_l", ()).reshape(1),
+                real_array(tau_l, "input.tau_l", (3,)),
+                real_array(u_s, "input.u_s", (3,)),
+            ]
+        )
+    a = np.ascontiguousarray(real_array(u, "input"))
     if a.shape != (7,):
         raise ValueError(f"input: expected (f_l, tau_l, u_s) or 7 values, got shape {a.shape}")
     return a

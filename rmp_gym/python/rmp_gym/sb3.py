@@ -4,7 +4,17 @@
 one Rust call steps every env and resets the ended ones in the same step, as SB3
 expects. Infos carry ``terminal_observation``, ``TimeLimit.truncated``, ``is_success``
 (of the final state when an episode ends), ``tilt_deg``, ``lyapunov``, ``energy`` and
-``reason``. ``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
+``reason``. Rewards are float64 (as ``SubprocVecEnv``'s and Gymnasium's vector envs').
+``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
+
+SB3's per-env contract holds: ``get_attr``, ``set_attr`` and ``env_method`` with
+``indices`` address env ``i`` as a ``DummyVecEnv`` of single ``RMPBalanceEnv`` would
+(``get_attr("state", indices=[1])``, ``env_method("states", indices=[1])``,
+``env_method("render", indices=[0])``); attributes and methods of the whole batch
+(``config``, ``threads``, ``set_config``) answer the same for every env and are set or
+called for all envs at once (``ValueError`` naming ``indices`` for a strict subset).
+``env_method("set_config", ...)`` changes the task for a curriculum (see
+:meth:`rmp_gym.RMPBalanceEnv.set_config`).
 
 Example::
 
@@ -17,7 +27,8 @@ Example::
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
+from copy import deepcopy
 from typing import Any
 
 import gymnasium as gym
@@ -27,27 +38,32 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
-from rmp_gym.envs.rmp_balance import (
-    REASONS,
-    CoreBacked,
+from rmp_gym.envs.base import REASONS, PerEnvAccess, random_seed, render_fps, spaces_for
+from rmp_gym.envs.checks import (
     check_actions,
-    random_seed,
-    spaces_for,
+    check_count,
+    check_options,
+    check_seed,
+    checked_state,
 )
-from rmp_gym.physics import as_state_array
 
 __all__ = ["RMPVecEnv"]
 
 
-class RMPVecEnv(CoreBacked, VecEnv):
+class RMPVecEnv(PerEnvAccess, VecEnv):
     """``num_envs`` RMPBalance-v0 envs for stable-baselines3.
 
-    :param num_envs: batch size.
-    :param seed: seed of env 0 (env ``i`` gets ``seed + i``); ``None``: random. ``seed()``
-        reseeds at the next ``reset()``, as SB3 defines it.
+    :param num_envs: batch size (an int).
+    :param seed: seed of env 0 (env ``i`` gets ``seed + i``), an int in
+        ``[0, 2**64 − num_envs]``; ``None``: random. ``seed()`` reseeds at the next
+        ``reset()``, as SB3 defines it, with the same bounds.
     :param threads: worker threads of the Rust step (results do not depend on it).
     :param render_mode: ``None`` or ``"rgb_array"``.
     :param config: any ``EnvConfig`` field (see :class:`rmp_gym.RMPBalanceEnv`).
+
+    ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
+    the given states at the next ``reset()``; the options are validated when set
+    (``ValueError`` naming the field, nothing stored) and consumed by that reset.
     """
 
     def __init__(
@@ -58,28 +74,75 @@ class RMPVecEnv(CoreBacked, VecEnv):
         render_mode: str | None = None,
         **config: Any,
     ) -> None:
-        self.config = make_config(**config)
+        num_envs = check_count(num_envs, "num_envs")
+        threads = check_count(threads, "threads")
+        checked_seed = check_seed(seed, num_envs - 1)
+        self._init_config(make_config(**config))
         self.render_mode = render_mode
-        obs_space, act_space = spaces_for(self.config)
-        base = random_seed() if seed is None else int(seed)
-        self._core = _rmp_gym.BatchEnv(dumps(self.config), num_envs, base, "same_step", threads)
+        obs_space, act_space = spaces_for(self._config)
+        base = random_seed() if checked_seed is None else checked_seed
+        self._core = _rmp_gym.BatchEnv(dumps(self._config), num_envs, base, "same_step", threads)
         self._actions: NDArray[np.float32] | None = None
         self._renderer: Any = None
+        self._init_env_attrs(num_envs)
         super().__init__(num_envs, obs_space, act_space)
+        self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}  # type: ignore[dict-item]
         # The first reset() starts env i's episode of seed `base + i`, as a single env's
         # reset(seed=base + i) and SB3's `venv.seed(base)` do.
         self._seeds = [base + i for i in range(num_envs)]
         self._obs: NDArray[np.float32] | None = None
 
+    def _observation_box(self) -> Any:
+        return self.observation_space
+
+    # -- seeds and options: validated when given --------------------------------------
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Seed env ``i`` with ``seed + i`` at the next ``reset()`` (SB3's semantics);
+        ``None`` draws a random uint32 base, as SB3 does. ``ValueError`` naming ``seed``,
+        and nothing changed, for a non-int or one outside ``[0, 2**64 − num_envs]``."""
+        if seed is None:
+            # SB3's own draw, from NumPy's global generator (so np.random.seed repeats it).
+            seed = int(np.random.randint(0, np.iinfo(np.uint32).max, dtype=np.uint32))  # noqa: NPY002
+        base = check_seed(seed, self.num_envs - 1)
+        assert base is not None
+        self._seeds = [base + i for i in range(self.num_envs)]
+        return self._seeds
+
+    def set_options(self, options: list[dict[str, Any]] | dict[str, Any] | None = None) -> None:
+        """Options for the next ``reset()`` (SB3's semantics): one dict for every env, or a
+        list of one per env. ``{"state": s}`` starts that env from ``s``. Checked now,
+        against the configuration that reset will run: a bad option raises and is not
+        stored."""
+        if options is None:
+            options = {}
+        per_env = [options] * self.num_envs if isinstance(options, dict) else options
+        if not isinstance(per_env, list | tuple) or len(per_env) != self.num_envs:
+            raise ValueError(f"options: expected a dict or a list of {self.num_envs} dicts")
+        self._check_options(per_env)
+        self._options = deepcopy(list(per_env))
+
+    def _check_options(self, per_env: Sequence[Any]) -> list[NDArray[np.float64] | None]:
+        config = self._config_for_reset()
+        states: list[NDArray[np.float64] | None] = []
+        for i, opts in enumerate(per_env):
+            o = check_options(opts, {"state"})
+            s = o.get("state")
+            states.append(None if s is None else checked_state(s, config, f"options[{i}].state"))
+        return states
+
     # -- the VecEnv protocol ----------------------------------------------------------
 
     def reset(self) -> NDArray[np.float32]:
+        # Options and seeds were checked when set; check the states again against the
+        # configuration this reset runs, before anything changes.
+        states = self._check_options(self._options)
+        self._apply_pending()
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
         obs, info = self._core.reset(seeds, None)
-        # Per-env options (``set_options``): ``{"state": s}`` starts env i from state s.
-        for i, opts in enumerate(self._options):
-            if opts.get("state") is not None:
-                obs_i, info_i = self._core.reset_to_state(i, as_state_array(opts["state"]))
+        for i, x in enumerate(states):
+            if x is not None:
+                obs_i, info_i = self._core.reset_to_state(i, x)
                 obs[i] = obs_i[i]
                 for key in info:
                     info[key][i] = info_i[key][i]
@@ -103,7 +166,8 @@ class RMPVecEnv(CoreBacked, VecEnv):
             infos[i]["terminal_observation"] = final_obs[i]
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         self._obs = obs
-        return obs, reward, dones, infos
+        # The core computes rewards in float32; returned as float64 (see the module).
+        return obs, reward.astype(np.float64), dones, infos
 
     def _infos(self, info: dict[str, Any], dones: NDArray[np.bool_] | None) -> list[dict[str, Any]]:
         tilt, lyap, energy = info["tilt_deg"], info["lyapunov"], info["energy"]
@@ -139,12 +203,10 @@ class RMPVecEnv(CoreBacked, VecEnv):
         self._renderer = None
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+        return self._get_attrs(attr_name, self._indices(indices))
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        if indices is not None and sorted(self._get_indices(indices)) != list(range(self.num_envs)):
-            raise ValueError("indices: RMPVecEnv's attributes belong to the whole batch")
-        setattr(self, attr_name, value)
+        self._set_attrs(attr_name, dict.fromkeys(self._indices(indices), value))
 
     def env_method(
         self,
@@ -153,10 +215,7 @@ class RMPVecEnv(CoreBacked, VecEnv):
         indices: VecEnvIndices = None,
         **method_kwargs: Any,
     ) -> list[Any]:
-        if method_name == "render":
-            return [self._render(i) for i in self._get_indices(indices)]
-        method = getattr(self, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+        return self._call(method_name, self._indices(indices), method_args, method_kwargs)
 
     def env_is_wrapped(
         self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None
@@ -172,10 +231,3 @@ class RMPVecEnv(CoreBacked, VecEnv):
 
     def _render(self, index: int) -> NDArray[np.uint8] | None:
         return self._frame(index) if self.render_mode == "rgb_array" else None
-
-    def _get_indices(self, indices: VecEnvIndices) -> Iterable[int]:
-        if indices is None:
-            return range(self.num_envs)
-        if isinstance(indices, int):
-            return [indices]
-        return indices

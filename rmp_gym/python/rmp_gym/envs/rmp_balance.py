@@ -88,23 +88,39 @@ Any field of the Rust ``EnvConfig`` as a keyword, nested dicts merged into the d
 
 from __future__ import annotations
 
-import secrets
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
-from rmp_gym.physics import as_state_array
+from rmp_gym.envs.base import (
+    INFO_KEYS,
+    NO_LIMIT,
+    REASONS,
+    CoreBacked,
+    PerEnvAccess,
+    random_seed,
+    reason_strings,
+    render_fps,
+    spaces_for,
+)
+from rmp_gym.envs.checks import (
+    check_actions,
+    check_count,
+    check_options,
+    check_seed,
+    checked_state,
+    checked_state_batch,
+)
 
-REASONS = _rmp_gym.BatchEnv.reason_names()
-INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
-_NO_LIMIT = 2**32 - 1
+__all__ = ["RMPBalanceEnv", "RMPBalanceVectorEnv", "autoreset_mode_of", "vector_infos"]
+
 # Gymnasium's AutoresetMode values are "NextStep", ...; the core's names are snake_case.
 _CORE_MODES = {
     AutoresetMode.NEXT_STEP: "next_step",
@@ -124,109 +140,6 @@ def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
     raise ValueError(f"autoreset_mode: {mode!r} is not one of {[m.value for m in AutoresetMode]}")
 
 
-def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
-    """Validate an action batch: a floating array of ``shape``; returns it as contiguous
-    float32. Non-finite values are rejected by the core, before any state changes."""
-    a = np.asarray(actions)
-    if a.dtype.kind != "f":
-        raise ValueError(f"actions: expected a floating-point array, got dtype {a.dtype}")
-    if a.shape != shape:
-        raise ValueError(f"actions: expected shape {shape}, got {a.shape}")
-    return np.ascontiguousarray(a, dtype=np.float32)
-
-
-_REASON_ARRAY = np.asarray(REASONS, dtype=object)
-
-
-def reason_strings(codes: NDArray[np.uint8]) -> NDArray[np.object_]:
-    """Termination codes as their names (``""`` while running)."""
-    return _REASON_ARRAY[codes]
-
-
-def check_seed(seed: Any, offset: int = 0) -> int | None:
-    """A seed as an int in ``[0, 2**64 − offset)`` (``None`` passes); ``ValueError``
-    naming ``seed`` otherwise, before anything is reset."""
-    if seed is None:
-        return None
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
-        raise ValueError(f"seed: expected a non-negative int, got {seed!r}")
-    if not 0 <= int(seed) < 2**64 - offset:
-        raise ValueError(f"seed: {seed} is outside [0, 2**64 - {offset + 1}]")
-    return int(seed)
-
-
-def spaces_for(config: dict[str, Any]) -> tuple[spaces.Box, spaces.Box]:
-    """Observation and action spaces of a configuration."""
-    lo, hi = _rmp_gym.observation_bounds(dumps(config))
-    obs = spaces.Box(lo, hi, dtype=np.float32)
-    act = spaces.Box(-1.0, 1.0, (_rmp_gym.ACT_DIM,), dtype=np.float32)
-    return obs, act
-
-
-def random_seed() -> int:
-    """A fresh 63-bit seed from the OS, for envs created without one."""
-    return secrets.randbits(63)
-
-
-class CoreBacked:
-    """What every front end over a core ``BatchEnv`` shares: drawing env ``index`` as an
-    ``rgb_array`` frame, and pickling through the core's exact snapshot."""
-
-    render_mode: str | None
-    _core: Any
-    _renderer: Any = None
-
-    @property
-    def threads(self) -> int:
-        """Worker threads of the batch step (results do not depend on it)."""
-        return self._core.threads
-
-    @threads.setter
-    def threads(self, n: int) -> None:
-        self._core.threads = n
-
-    @property
-    def kernel(self) -> str:
-        """The kernel of the batch step: ``"scalar"``, ``"lanes"`` or ``"lanes_avx2"``
-        (results do not depend on it; the default is the fastest this CPU runs, see
-        ``rmp_gym._rmp_gym.BatchEnv.supported_kernels()``)."""
-        return self._core.kernel
-
-    @kernel.setter
-    def kernel(self, name: str) -> None:
-        self._core.kernel = name
-
-    def states(self) -> NDArray[np.float64]:
-        """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
-        return self._core.states()
-
-    def _frame(self, index: int) -> NDArray[np.uint8]:
-        if self._renderer is None:
-            from rmp_gym.render import RMPRenderer
-
-            self._renderer = RMPRenderer()
-        x = self._core.states()[index]
-        return self._renderer.render(
-            float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
-        )
-
-    def _render_env(self, index: int) -> NDArray[np.uint8] | None:
-        if self.render_mode is None:
-            gym.logger.warn("render() called without render_mode; use render_mode='rgb_array'")
-            return None
-        return self._frame(index)
-
-    def __getstate__(self) -> dict[str, Any]:
-        d = self.__dict__.copy()
-        d["_core"] = self._core.snapshot()
-        d["_renderer"] = None
-        return d
-
-    def __setstate__(self, d: dict[str, Any]) -> None:
-        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
-        self.__dict__.update(d)
-
-
 class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacked):
     __doc__ = __doc__
 
@@ -236,32 +149,70 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
-        # Truncation is TimeLimit's job for the single env (as for Gymnasium's classic
-        # control envs), so that `gymnasium.make(..., max_episode_steps=N)` is obeyed.
-        if "max_episode_steps" not in config:
-            config["max_episode_steps"] = _NO_LIMIT
-        self.config = make_config(**config)
-        self.observation_space, self.action_space = spaces_for(self.config)  # type: ignore[assignment]
-        self._core = _rmp_gym.BatchEnv(dumps(self.config), 1, random_seed(), "disabled", 1)
+        self._time_limit_outside = False
+        self._init_config(make_config(**config))
+        self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}
+        self.observation_space, self.action_space = spaces_for(self._config)  # type: ignore[assignment]
+        self._core = _rmp_gym.BatchEnv(dumps(self._config), 1, random_seed(), "disabled", 1)
         self._renderer = None
+
+    # -- who truncates ----------------------------------------------------------------
+    # Made directly, the env truncates after `config["max_episode_steps"]` steps itself.
+    # `gymnasium.make` always wraps it in a TimeLimit (the registered 1000 steps, or its
+    # own `max_episode_steps=N`, or none for -1) and sets `spec` right after building it:
+    # from then on the TimeLimit alone truncates, so that `make`'s argument is obeyed.
+
+    @property  # type: ignore[override]
+    def spec(self) -> EnvSpec | None:
+        return self.__dict__.get("_spec")
+
+    @spec.setter
+    def spec(self, value: EnvSpec | None) -> None:
+        self.__dict__["_spec"] = value
+        if value is not None and not self._time_limit_outside:
+            self._time_limit_outside = True
+            self._core.set_config(dumps(self._core_config(self._config)))
+
+    def _core_config(self, config: dict[str, Any]) -> dict[str, Any]:
+        if self._time_limit_outside:
+            return {**config, "max_episode_steps": NO_LIMIT}
+        return config
+
+    def _observation_box(self) -> Any:
+        return self.observation_space
+
+    def _check_config_change(self, new: dict[str, Any]) -> None:
+        super()._check_config_change(new)
+        if (
+            self._time_limit_outside
+            and new["max_episode_steps"] != self._config["max_episode_steps"]
+        ):
+            raise ValueError(
+                "max_episode_steps: this env was made by gymnasium.make, whose TimeLimit "
+                "truncates it; pass gymnasium.make(..., max_episode_steps=N) instead"
+            )
+
+    # -- the Env API ------------------------------------------------------------------
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         seed = check_seed(seed)
-        state = (options or {}).get("state")
-        if state is not None:
-            x = as_state_array(state)
-            # The core validates before it changes anything, so a rejected state leaves
-            # the env as it was; only then reseed (if asked) and start from it.
-            obs, info = self._core.reset_to_state(0, x)
-            super().reset(seed=seed)
+        opts = check_options(options, {"state"})
+        config = self._config_for_reset()
+        # Everything is checked before anything changes: a rejected seed, option or
+        # state leaves the env as it was.
+        x = None if opts.get("state") is None else checked_state(opts["state"], config)
+        self._apply_pending()
+        super().reset(seed=seed)
+        if x is None:
+            obs, info = self._core.reset(None if seed is None else [seed], None)
+        else:
+            # From a given state the generator is only reseeded (if asked); it then
+            # draws the observation noise.
             if seed is not None:
                 self._core.reset([seed], None)
-                obs, info = self._core.reset_to_state(0, x)
-        else:
-            super().reset(seed=seed)
-            obs, info = self._core.reset(None if seed is None else [seed], None)
+            obs, info = self._core.reset_to_state(0, x)
         return obs[0], self._info(info)
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
@@ -299,12 +250,22 @@ def vector_infos(info: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
+class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
     """``num_envs`` RMPBalance-v0 envs as one Rust batch (see :class:`RMPBalanceEnv`).
 
     Env ``i`` of ``reset(seed=s)`` is seeded with ``s + i``, exactly as a single env
     ``reset(seed=s + i)``, so results do not depend on ``num_envs`` or ``threads``.
-    ``options={"reset_mask": mask}`` resets a subset (DISABLED mode).
+    Rewards are float64, as ``SyncVectorEnv``'s.
+
+    Reset options: ``{"reset_mask": mask}`` resets a subset (DISABLED mode);
+    ``{"state": X}`` with ``X`` of shape ``(num_envs, 32)`` starts env ``i`` from row
+    ``i`` (of the envs reset), every row validated before anything changes. Any other
+    key is refused.
+
+    ``call``, ``get_attr`` and ``set_attr`` behave as ``SyncVectorEnv``'s over single
+    envs: ``get_attr("state")`` gives each env's state, ``call("set_config", ...)``
+    changes the task (see :meth:`set_config`), and attributes of the whole batch
+    (``config``, ``threads``, ...) can only be set to one value for every env.
     """
 
     metadata = {
@@ -324,18 +285,27 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
         mode = autoreset_mode_of(autoreset_mode)
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
-        self.num_envs = int(num_envs)
+        self.num_envs = check_count(num_envs, "num_envs")
+        threads = check_count(threads, "threads")
         self.render_mode = render_mode
         self.autoreset_mode = mode
-        self.metadata = {**self.metadata, "autoreset_mode": mode}
-        self.config = make_config(**config)
-        self.single_observation_space, self.single_action_space = spaces_for(self.config)
+        self._init_config(make_config(**config))
+        self.metadata = {
+            **self.metadata,
+            "autoreset_mode": mode,
+            "render_fps": render_fps(self._config["dt"]),
+        }
+        self.single_observation_space, self.single_action_space = spaces_for(self._config)
+        self._core = _rmp_gym.BatchEnv(
+            dumps(self._config), self.num_envs, random_seed(), _CORE_MODES[mode], threads
+        )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._core = _rmp_gym.BatchEnv(
-            dumps(self.config), self.num_envs, random_seed(), _CORE_MODES[mode], threads
-        )
+        self._init_env_attrs(self.num_envs)
         self._renderer = None
+
+    def _observation_box(self) -> Any:
+        return self.single_observation_space
 
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
@@ -352,20 +322,35 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
             seeds = [check_seed(s) for s in seed]
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed: expected {self.num_envs} seeds, got {len(seeds)}")
-        mask = (options or {}).get("reset_mask")
+        opts = check_options(options, {"reset_mask", "state"})
+        mask = opts.get("reset_mask")
         if mask is not None:
             mask = np.asarray(mask)
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
                 raise ValueError(f"reset_mask: expected a bool array of shape ({self.num_envs},)")
+        selected = np.ones(self.num_envs, dtype=bool) if mask is None else mask
+        # A pending configuration waits for a reset of every env.
+        config = self._config_for_reset() if mask is None else self._config
+        states = None
+        if opts.get("state") is not None:
+            states = checked_state_batch(opts["state"], config, self.num_envs, selected)
+        if mask is None:
+            self._apply_pending()
         super().reset(seed=seed if isinstance(seed, int) else None)
-        obs, info = self._core.reset(seeds, mask)
+        if states is None or seeds is not None:
+            obs, info = self._core.reset(seeds, mask)
+        if states is not None:
+            # As the single env: from given states the generators are only reseeded
+            # (if asked), and then draw the observation noise.
+            for i in np.flatnonzero(selected):
+                obs, info = self._core.reset_to_state(int(i), states[i])
         return obs, vector_infos(info)
 
     def step(
         self, actions: Any
     ) -> tuple[
         NDArray[np.float32],
-        NDArray[np.float32],
+        NDArray[np.float64],
         NDArray[np.bool_],
         NDArray[np.bool_],
         dict[str, Any],
@@ -387,7 +372,8 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
                 final_info=final_info,
                 _final_info=has_final.copy(),
             )
-        return obs, reward, terminated, truncated, infos
+        # The core computes rewards in float32; Gymnasium's vector envs return float64.
+        return obs, reward.astype(np.float64), terminated, truncated, infos
 
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override]
         if self.render_mode is None:
@@ -395,3 +381,25 @@ class RMPBalanceVectorEnv(VectorEnv, CoreBacked):
             return None
         frames = [self._render_env(i) for i in range(self.num_envs)]
         return tuple(f for f in frames if f is not None)
+
+    # -- SyncVectorEnv's call / get_attr / set_attr ---------------------------------
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """Call method ``name`` of every env with ``args`` and ``kwargs`` (or get the
+        attribute, if it is not callable); a tuple of the answers, one per env."""
+        return tuple(self._call(name, list(range(self.num_envs)), args, kwargs))
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """Attribute ``name`` of every env (a tuple), as ``SyncVectorEnv.get_attr``."""
+        return self.call(name)
+
+    def set_attr(self, name: str, values: Any) -> None:
+        """Set attribute ``name`` of every env: ``values`` a list or tuple of one value
+        per env, or one value for all (as ``SyncVectorEnv.set_attr``)."""
+        if not isinstance(values, list | tuple):
+            values = [values for _ in range(self.num_envs)]
+        if len(values) != self.num_envs:
+            raise ValueError(
+                f"values: expected {self.num_envs} values (one per env), got {len(values)}"
+            )
+        self._set_attrs(name, dict(enumerate(values)))
