@@ -22,6 +22,9 @@ Runge–Kutta–Munthe-Kaas method in the Rust core.
 | 1–3 | ankle torque ``τ_L`` in {L} (N·m) | ``a τ_max`` | ±15 |
 | 4–6 | proof-mass forces ``u_s`` in {P} (N) | ``a u_max`` | ±2 |
 
+With ``model="fixed_masses"`` the box keeps its seven components, so that one policy
+shape fits every model, but ``a_4..a_6`` move nothing and cost nothing (see Rewards).
+
 ## Observation Space
 
 ``Box((32,), float32)`` with finite bounds:
@@ -43,7 +46,10 @@ Runge–Kutta–Munthe-Kaas method in the Rust core.
 ``c_tilt = min(1, Φ/90°)``, ``c_ρ = min(1, ((ρ−ρ_e)/0.05)²)``,
 ``c_s = min(1, ‖s−s_e‖²/0.03²)``,
 ``c_motion = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)``,
-``c_effort = ‖a‖²/7``. The heading does not enter. Weights: ``reward`` keyword.
+``c_effort = ‖a‖²/7`` (``model="fixed_masses"``: ``(a_0² + … + a_3²)/7``, the proof-mass
+actions being free). The heading does not enter. Weights: ``reward`` keyword. The single
+env returns a Python ``float``; the vector envs return float64 arrays, as Gymnasium's
+``SyncVectorEnv`` (the core computes in float32, so the values are float32 numbers).
 
 ## Starting State
 
@@ -51,14 +57,20 @@ Tilt uniform in [0°, 50°] about a uniformly random horizontal axis, uniform he
 uniform PMA attitude; ``ρ − ρ_e ∈ ±0.05``, ``s_i − s_e,i ∈ ±0.02``, rates uniform in
 ``ρ̇ ∈ ±0.05``, ``Ω_L,i ∈ ±0.1``, ``Ω_PL,i ∈ ±0.2``, ``ṡ_i ∈ ±0.01`` (``start`` keyword).
 ``reset(options={"state": s})`` starts from a given state (a ``physics.State``, a dict
-of its fields, or 32 values), validated.
+of its fields, or 32 real numbers), validated; any other option key is refused.
 
 ## Episode End
 
 Terminated when the leg falls (tilt ≥ 90°: the CoM reaches the ground plane), ρ or s
 leave their limits, a rate leaves the observation bounds, or the state goes non-finite;
 ``info["reason"]`` says which (``"fell"``, ``"leg_limit"``, ``"mass_limit"``,
-``"velocity_limit"``, ``"non_finite"``). Truncated after 1000 steps (20 s at 50 Hz).
+``"velocity_limit"``, ``"non_finite"``). Truncated after ``max_episode_steps`` steps
+(1000: 20 s at 50 Hz). Made directly (``RMPBalanceEnv()``) the env truncates itself, as
+its vector envs do, so ``config`` describes the task exactly and ``RMPVecEnv(**config)``
+rebuilds it. Made by ``gymnasium.make``, whose ``TimeLimit`` (the registered 1000 steps,
+or ``gymnasium.make(..., max_episode_steps=N)``) truncates it, the env leaves truncation to
+that wrapper, so that ``N`` is obeyed beyond 1000 too; ``config["max_episode_steps"]``
+then still reports the task's own value (1000), not ``N``, which only the wrapper knows.
 
 ## Info
 
@@ -72,14 +84,20 @@ Any field of the Rust ``EnvConfig`` as a keyword, nested dicts merged into the d
 ``gains``, ``integrator``, ``dt`` (0.02), ``substeps`` (2), ``max_episode_steps``,
 ``action``, ``start``, ``randomization`` (``mass_frac``, ``inertia_frac``), ``pushes``
 (``probability``, ``impulse``), ``obs_noise_std``, ``reward``, ``success``; and
-``render_mode="rgb_array"``. ``env.unwrapped.config`` reports the complete configuration.
+``render_mode="rgb_array"`` (``metadata["render_fps"]`` is ``1/dt``: one frame per control
+step, as Gymnasium's MuJoCo envs). ``env.unwrapped.config`` reports the complete
+configuration, read-only (``TypeError`` on an edit, which the env would not see;
+``copy.deepcopy`` gives a plain copy). ``env.unwrapped.set_config(...)`` changes the task
+from the next reset (see :meth:`CoreBacked.set_config`), for curricula; it cannot change
+the observation space, nor, under ``gymnasium.make``, ``max_episode_steps``.
 
 ## Vectorized environment
 
 ``gymnasium.make_vec("RMPBalance-v0", num_envs=N)`` returns the native
 :class:`RMPBalanceVectorEnv` (one Rust batch, optionally on several threads), with
-``autoreset_mode`` NEXT_STEP (default), SAME_STEP or DISABLED. For stable-baselines3 use
-``rmp_gym.sb3.RMPVecEnv``.
+``autoreset_mode`` NEXT_STEP (default), SAME_STEP or DISABLED, ``SyncVectorEnv``'s
+``call``/``get_attr``/``set_attr`` and float64 rewards. ``num_envs`` and ``threads`` must
+be ints. For stable-baselines3 use ``rmp_gym.sb3.RMPVecEnv``.
 
 ## Version History
 
