@@ -54,6 +54,13 @@ impl PyBatchEnv {
         self.inner.config().to_json()
     }
 
+    /// Replace the configuration (JSON, validated first: an error changes nothing);
+    /// running episodes continue under it, so callers reset next.
+    fn set_config(&mut self, config_json: &str) -> PyResult<()> {
+        let config = guard(|| convert::config(Some(config_json)))?;
+        guard(|| self.inner.set_config(config))
+    }
+
     /// Worker threads a step may use.
     #[getter]
     fn threads(&self) -> usize {
@@ -108,7 +115,7 @@ impl PyBatchEnv {
         index: usize,
         state: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<ResetResult<'py>> {
-        let x = convert::vec_to_state(state.as_slice().map_err(|e| invalid("state", e))?)?;
+        let x = convert::vec_to_state(&convert::values1(&state))?;
         guard(|| self.inner.reset_to_state(index, &x))?;
         reset_result(py, guard(|| OutputColumns::gather(self.inner.outputs(), false))?)
     }
@@ -128,13 +135,11 @@ impl PyBatchEnv {
                 format!("expected shape ({}, {ACT_DIM}), got {shape:?}", self.inner.num_envs()),
             ));
         }
-        // Our own copy, in logical (row-major) order whatever the array's layout, taken
-        // while the GIL is held: once it is released another thread may write into the
-        // caller's array, and what the core checked must be what it steps.
-        let a: Vec<f32> = match actions.as_slice() {
-            Ok(a) => a.to_vec(),
-            Err(_) => actions.as_array().iter().copied().collect(),
-        };
+        // Our own copy, in C order whatever the layout (a Fortran-ordered array is not
+        // read in memory order), taken while the GIL is held: once it is released another
+        // thread may write into the caller's array, and what the core checked must be
+        // what it steps.
+        let a = convert::rows2(&actions);
         let inner = &mut self.inner;
         let same_step = inner.autoreset() == AutoresetMode::SameStep;
         // Step, and write the columns, with the GIL released.
