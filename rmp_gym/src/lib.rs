@@ -37,5 +37,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(physics::jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(physics::closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(physics::actions_to_inputs, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::com, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::centroidal_inertia, m)?)?;
     Ok(())
 }

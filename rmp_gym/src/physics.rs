@@ -390,3 +390,29 @@ impl Theorem1Expert {
         Ok(Array2::from_shape_vec((shape[0], ACT_DIM), out).expect("shape").into_pyarray(py))
     }
 }
+
+/// The RMP's centre of mass `b = ρ R_L e3` in {I}, relative to the CoP (eq. 3).
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None))]
+pub fn com<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = guard(|| convert::params(params_json))?;
+    Ok(arr(py, rmp_core::model::com(&checked_state(&state, &p)?).as_slice()))
+}
+
+/// The whole RMP's centroidal (CCRB) inertia about its CoM in {I}, 3 × 3:
+/// `R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ`.
+#[pyfunction]
+#[pyo3(signature = (state, params_json=None))]
+pub fn centroidal_inertia<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArray1<'py, f64>,
+    params_json: Option<&str>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = guard(|| convert::params(params_json))?;
+    let i_c = rmp_core::model::centroidal_inertia(&p, &checked_state(&state, &p)?);
+    Ok(Array2::from_shape_fn((3, 3), |(i, j)| i_c[(i, j)]).into_pyarray(py))
+}

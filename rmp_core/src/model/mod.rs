@@ -1,10 +1,12 @@
 //! The RMP model: parameters, state, equations of motion and energy.
 
+mod centroidal;
 mod dynamics;
 mod energy;
 mod params;
 mod state;
 
+pub use centroidal::{centroidal_inertia, com, proof_mass_positions};
 pub(crate) use dynamics::solve_spd3;
 pub use dynamics::{
     Derivative, DerivativeOf, Model, cardan_angles, cardan_attitude, cardan_beta, derivative, derivative_of,

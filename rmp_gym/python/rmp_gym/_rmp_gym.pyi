@@ -20,7 +20,9 @@ __all__ = [
     "Theorem1Expert",
     "__version__",
     "actions_to_inputs",
+    "centroidal_inertia",
     "closed_loop",
+    "com",
     "defaults_json",
     "derivative",
     "energy",
@@ -251,3 +253,11 @@ class Theorem1Expert:
     ) -> Theorem1Expert: ...
     def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """Actions (``N × 7``) for observations (``N × 32``), mapped into the action box."""
+
+def com(state: NDArray[np.float64], params_json: str | None = None) -> NDArray[np.float64]:
+    """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (3 values)."""
+
+def centroidal_inertia(
+    state: NDArray[np.float64], params_json: str | None = None
+) -> NDArray[np.float64]:
+    """The RMP's centroidal inertia about its CoM in {I} (3 × 3)."""

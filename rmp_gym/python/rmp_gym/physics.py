@@ -25,7 +25,9 @@ from rmp_gym.config import dumps, make_gains, make_params, make_targets
 
 __all__ = [
     "State",
+    "centroidal_inertia",
     "closed_loop",
+    "com",
     "derivative",
     "energy",
     "jacobian",
@@ -259,3 +261,17 @@ def closed_loop(
 def paper_scenario(**kwargs: Any) -> dict[str, NDArray[np.float64]]:
     """Section 5: the paper's start, gains and 120 s at 1 ms, recorded at 100 Hz."""
     return closed_loop(None, **kwargs)
+
+
+def com(state: StateLike, *, params: Params = None) -> NDArray[np.float64]:
+    """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (eq. 3); ``e3``
+    points down, so upright puts it at ``(0, 0, −ρ)``."""
+    return _rmp_gym.com(as_state_array(state), _p(params))
+
+
+def centroidal_inertia(state: StateLike, *, params: Params = None) -> NDArray[np.float64]:
+    """The whole RMP's centroidal (composite rigid body, "locked") inertia about its CoM,
+    in {I}, 3 × 3: ``R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ``, ``R_P = R_L R_PL``, ``J_P(s) =
+    J_P0 + K_P(s)`` (from the Lagrangian (8): with the hip and the tracks locked, the
+    kinetic energy is ``½ m |ḃ|² + ½ ωᵀ I_c ω``)."""
+    return _rmp_gym.centroidal_inertia(as_state_array(state), _p(params))
