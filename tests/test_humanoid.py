@@ -60,19 +60,8 @@ def _mujoco_crb(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _arms_motion(model: mujoco.MjModel, n: int = 101) -> np.ndarray:
-    """Gymnasium's humanoid lowers its arms to its sides, raises them overhead and lowers
-    them again: both shoulders' two hinges interpolated with a raised cosine."""
-
-    def adr(name: str) -> int:
-        return int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)])
-
-    u = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, n))
-    down, up = np.radians([60.0, -85.0]), np.radians([-85.0, 0.0])
-    angles = down + np.outer(u, up - down)
-    q = np.tile(model.qpos0, (n, 1))
-    for side, sign in (("right", 1.0), ("left", -1.0)):
-        q[:, adr(f"{side}_shoulder1")] = sign * angles[:, 0]
-        q[:, adr(f"{side}_shoulder2")] = sign * angles[:, 1]
+    q = humanoid.arms_motion(model, n)
+    assert q.shape == (n, model.nq)
     return q
 
 

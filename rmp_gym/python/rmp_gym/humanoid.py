@@ -117,6 +117,7 @@ __all__ = [
     "HumanoidFit",
     "InertiaTrajectory",
     "RobotInertia",
+    "arms_motion",
     "fit",
     "gymnasium_asset",
     "inertia_trajectory",
@@ -665,3 +666,28 @@ def inertia_trajectory(
         rmp[t] = np.einsum("ji,jk,ki->i", axes, i_c, axes)  # the tracks' moments
         out_s[t], out_r[t], rho[t], moments[t] = s, r_pl, robot.com_height, lam
     return InertiaTrajectory(out_s, out_r, rho, moments, rmp, ok, fit)
+
+
+def arms_motion(mjcf: Any, n: int = 101) -> NDArray[np.float64]:
+    """A generated motion of Gymnasium's humanoid (``humanoid.xml``), ``n × nq``: from
+    ``qpos0`` with the arms lowered to the sides (``shoulder1, shoulder2 = 60°, −85°``),
+    raised overhead (``−85°, 0°``) and lowered again, both shoulders' hinges interpolated
+    with a raised cosine (the left arm mirrors the right)."""
+    model = _load(mjcf)
+    if int(n) < 2:
+        raise ValueError(f"n: need at least 2 samples, got {n}")
+
+    def adr(name: str) -> int:
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if j < 0:
+            raise ValueError(f"mjcf: no joint {name!r} (not Gymnasium's humanoid)")
+        return int(model.jnt_qposadr[j])
+
+    u = 0.5 - 0.5 * np.cos(np.linspace(0.0, 2.0 * np.pi, int(n)))
+    down, up = np.radians([60.0, -85.0]), np.radians([-85.0, 0.0])
+    angles = down + np.outer(u, up - down)
+    q = np.tile(model.qpos0, (int(n), 1))
+    for side, sign in (("right", 1.0), ("left", -1.0)):
+        q[:, adr(f"{side}_shoulder1")] = sign * angles[:, 0]
+        q[:, adr(f"{side}_shoulder2")] = sign * angles[:, 1]
+    return q
