@@ -9,7 +9,7 @@
 //! * [`control`]: Theorem 1's law (eqs. 28–30) and its Morse–Lyapunov function;
 //! * [`analysis`]: equilibria and linearisation (Proposition 2);
 //! * [`scenario`]: the simulation of Section 5;
-//! * [`env`]: a batched reinforcement-learning environment, `RMPBalance-v0`.
+//! * [`env`](mod@env): a batched reinforcement-learning environment, `RMPBalance-v0`.
 //!
 //! Frames: `Ω_L` is in the leg frame {L}; `Ω_PL`, `Ω_P`, `s` are in the PMA frame {P};
 //! gravity points along `+e3` of the inertial frame {I}.

@@ -4,7 +4,7 @@
 //! * [`observation`]: the observation vector and its bounds;
 //! * [`action`]: the action box, the physical inputs, and Theorem 1 as an expert;
 //! * [`start`]: start states, domain randomisation and pushes;
-//! * [`reward`]: reward, success and termination;
+//! * [`reward`](mod@reward): reward, success and termination;
 //! * [`batch`]: `N` envs reset and stepped together;
 //! * [`columns`]: their outputs as one array per quantity;
 //! * [`kernel`]: the machine code of a batch step (scalar, SIMD lanes, AVX2 lanes).

@@ -50,7 +50,7 @@ pub fn episode_scales(config: &EnvConfig, rng: &mut ChaCha8Rng) -> [f64; 4] {
 }
 
 /// The parameters of an episode with [`episode_scales`] `scales`. The batch's hot path
-/// applies the same rule to the inertial parameters alone ([`scaled_inertial`], tested
+/// applies the same rule to the inertial parameters alone (`scaled_inertial`, tested
 /// equal), without building the whole `Params`.
 #[inline]
 pub fn scaled_params(nominal: &Params, scales: &[f64; 4]) -> Params {
