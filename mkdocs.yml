@@ -1,0 +1,55 @@
+# The docs site: `pip install ".[docs]"`, then `mkdocs build --strict` (what CI runs) or
+# `mkdocs serve`. docs/hooks.py generates one page per registered environment from the
+# Rust config structs and adds rmp_core's rustdoc (built by cargo doc) under rustdoc/.
+site_name: rmp-gym
+site_description: The Reaction Mass Pendulum as a Gymnasium / stable-baselines3 environment, with a Rust core
+docs_dir: docs
+exclude_docs: |
+  hooks.py
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Home: index.md
+  - Install: install.md
+  - Environments: []  # filled by docs/hooks.py, one page per registered env id
+  - Physics: physics.md
+  - Errata: errata.md
+  - Python API: api.md
+  - Rust API: rust.md
+  - Citing: citing.md
+hooks:
+  - docs/hooks.py
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+  links:
+    not_found: warn
+    anchors: warn
+    unrecognized_links: warn
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [rmp_gym/python]
+          options:
+            docstring_style: sphinx
+            show_source: false
+            show_root_heading: true
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 2
