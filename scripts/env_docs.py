@@ -429,6 +429,12 @@ def _cell(s: str) -> str:
     return s.replace("|", "\\|").replace("\n\n", " ").replace("\n", " ")
 
 
+def _link_notes(s: str) -> str:
+    """The Rust docs cite the paper notes as ``NOTES.md``; on the site they are the
+    Errata page (the env pages sit in ``envs/``)."""
+    return s.replace("NOTES.md", "[errata](../errata.md)")
+
+
 def config_reference(defaults: dict[str, Any], src: RustSource | None = None) -> str:
     """The Markdown tables of every field of ``EnvConfig``, one per sub-struct."""
     src = src or parse_rust()
@@ -458,9 +464,9 @@ def config_reference(defaults: dict[str, Any], src: RustSource | None = None) ->
     for title, doc, default_doc, leaves in sections:
         out += [f"### {title}", ""]
         if doc:
-            out += [doc, ""]
+            out += [_link_notes(doc), ""]
         if default_doc:
-            out += [f"Defaults: {default_doc}", ""]
+            out += [f"Defaults: {_link_notes(default_doc)}", ""]
         group = title.strip("`").removesuffix(".*")
         if group in by_path:
             rules = "; ".join(describe(c, src.consts) for c in by_path[group])
@@ -473,9 +479,11 @@ def config_reference(defaults: dict[str, Any], src: RustSource | None = None) ->
                     f'`"{v.name}"`: {v.doc.split(chr(10))[0]}' for v in src.enums[f.type].variants
                 )
             bounds = "; ".join(describe(c, src.consts) for c in by_path.get(path, [])) or "—"
+            meaning = _link_notes(_cell(meaning))
+            default = _cell(format_value(_get(defaults, path)))
             out.append(
-                f"| `{path}` | {_cell(meaning)} | {unit_of(f.doc)} | {_type_text(f, src)} "
-                f"| `{_cell(format_value(_get(defaults, path)))}` | {_cell(bounds)} |"
+                f"| `{path}` | {meaning} | {unit_of(f.doc)} | {_type_text(f, src)} "
+                f"| `{default}` | {_cell(bounds)} |"
             )
         out.append("")
     return "\n".join(out)
