@@ -542,7 +542,7 @@ def env_page(env_id: str, src: RustSource | None = None) -> str:
         f"- Action space: `{act}`",
         f"- Observation space: `{obs}`",
         "",
-        body.strip().replace("\n## ", "\n### "),
+        body.strip(),
         "",
         "## Configuration reference",
         "",
