@@ -169,6 +169,7 @@ def _field_name(arg: str) -> tuple[str, bool] | None:
 _CHECK_FNS = {
     "error::positive": "positive",
     "error::in_range": "range",
+    "error::count_in": "range",
     "error::finite": "finite",
     "error::spd": "spd",
     "error::rotation": "rotation",
@@ -360,7 +361,10 @@ def format_value(v: Any) -> str:
 
 
 def _expr(e: str, consts: dict[str, str]) -> str:
-    e = e.strip()
+    e = re.sub(r"(\.into\(\)|\s+as\s+\w+)$", "", e.strip())
+    name = e.split("::")[-1]
+    if name in consts:  # a named bound (`bounds::MAX_SUBSTEPS`, `OMEGA_LIMIT`): its value
+        return _expr(consts[name].replace("_", ""), consts)
     if e in ("f64::MAX", "f64::INFINITY"):
         return "∞"
     if re.fullmatch(r"-?\d+(\.\d+)?(e-?\d+)?", e):

@@ -45,7 +45,9 @@ def _with(path: str, value: Any) -> dict[str, Any]:
 
 
 def _resolve(expr: str) -> float:
-    expr = expr.strip()
+    expr = re.sub(r"(\.into\(\)|\s+as\s+\w+)$", "", expr.strip())
+    if (name := expr.split("::")[-1]) in SRC.consts:  # `bounds::MAX_SUBSTEPS`, `OMEGA_LIMIT`
+        return _resolve(SRC.consts[name].replace("_", ""))
     if expr in ("f64::MAX", "f64::INFINITY"):
         return math.inf
     if m := re.fullmatch(r"params\.(\w+)", expr):
@@ -92,14 +94,18 @@ def test_bound_matches_the_validator(check: env_docs.Check) -> None:
         assert check.path in _rejects(check.path, _set_like(default, -1.0, per))
     elif check.kind == "range":
         lo, hi = (_resolve(a) for a in check.args[:2])
-        assert check.path in _rejects(check.path, _set_like(default, lo - 0.01, per))
+        step = 1 if isinstance(default, int) else 0.01  # counts are integers
+        cast = int if isinstance(default, int) else float
+        assert check.path in _rejects(check.path, _set_like(default, cast(lo - step), per))
         if math.isfinite(hi):
-            assert check.path in _rejects(check.path, _set_like(default, hi + 0.01, per))
-        # inclusive numeric ends are accepted
+            assert check.path in _rejects(check.path, _set_like(default, cast(hi + step), per))
+        # inclusive numeric ends are accepted (the lower one unless also `> 0`)
+        also_positive = any(c.path == check.path and c.kind == "positive" for c in CONFIG_CHECKS)
         if not any("params." in a for a in check.args):
-            rmp_gym.make_config(_with(check.path, _set_like(default, lo, per)))
+            if not also_positive:
+                rmp_gym.make_config(_with(check.path, _set_like(default, cast(lo), per)))
             if math.isfinite(hi):
-                rmp_gym.make_config(_with(check.path, _set_like(default, hi, per)))
+                rmp_gym.make_config(_with(check.path, _set_like(default, cast(hi), per)))
     elif check.kind == "finite":
         assert check.path in _rejects(check.path, _set_like(default, math.nan, per))
     elif check.kind == "spd":

@@ -871,8 +871,10 @@ impl BatchEnv {
 
     /// Rebuild a batch from [`BatchEnv::snapshot`]: states, generators, counters and the
     /// last outputs, so that the copy continues exactly as the original would. Whatever
-    /// the text, what it holds is checked as a new batch's would be (see
-    /// [`Snapshot::validate`]): an edited snapshot is refused, not run.
+    /// the text, what it holds is checked as a new batch's would be: a valid configuration
+    /// and thread count, scales that the randomisation can draw, step counts within the
+    /// episode length, finite states with true rotations (within the limits while an
+    /// episode runs), outputs in the observation box. An edited snapshot is refused, not run.
     pub fn from_snapshot(json: &str) -> Result<Self> {
         let s: Snapshot = serde_json::from_str(json)
             .map_err(|e| RmpError::Invalid { field: "snapshot".into(), why: e.to_string() })?;

@@ -118,7 +118,8 @@ pub(crate) fn cardan_rate_correction(params: &Params, x: &State, d_omega: &Vecto
 /// accumulates (6.5e-6 after 3000 s with pushes). This sets `R_L` to the attitude of its
 /// own Cardan angles (exact for members of the family, since `cardan_angles` reads
 /// entries that determine `α` and `β` for every `R_L` of it) and removes `nᵀ Ω_L` by the
-/// impulse of [`cardan_rate_correction`], which leaves the PMA's inertial rate `Ω_P`
+/// impulse along `n(β)` that is smallest in the leg's kinetic energy (the constraint
+/// impulse of a push, [`crate::env::start::apply_push`]), which leaves the PMA's inertial rate `Ω_P`
 /// unchanged (`ΔΩ_PL = −R_PLᵀ ΔΩ_L`, as for a push: the hip transmits no torque).
 ///
 /// # Example
