@@ -230,9 +230,7 @@ def project_onto_joint(
     ``nᵀ Ω_L`` by the ankle impulse that is smallest in the leg's kinetic energy, which
     leaves the PMA's inertial rate unchanged. The other models' states come back as
     they are."""
-    return State.from_array(
-        _rmp_gym.project_onto_joint(as_state_array(state), _p(params), model)
-    )
+    return State.from_array(_rmp_gym.project_onto_joint(as_state_array(state), _p(params), model))
 
 
 def energy(state: StateLike, *, params: Params = None) -> float:
