@@ -2,7 +2,7 @@
 
     python -m training.benchmark                       # shipped PPO vs Theorem 1, all conditions
     python -m training.benchmark --episodes 20 --out results/quick
-    python -m training.benchmark --model my_ppo.zip --vecnormalize my_vecnorm.pkl
+    python -m training.benchmark --model my_ppo.zip --vecnormalize my_vecnorm.npz
 
 Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
 condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
@@ -52,8 +52,11 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
     policies: dict[str, Any] = {}
     model = Path(args.model) if args.model else SHIPPED_MODEL
     if model.exists():
-        vn = args.vecnormalize if args.model else SHIPPED_VECNORM
-        policies["ppo"] = LearnedPolicy(model, vn)
+        if args.model:
+            vn = args.vecnormalize
+            policies["ppo"] = LearnedPolicy(model, vn, allow_pickle=args.allow_pickle)
+        else:  # the shipped files, checked against their SHA-256 digests
+            policies["ppo"] = LearnedPolicy(model, SHIPPED_VECNORM, check_digest=True)
     else:
         print(f"note: no PPO model at {model}; benchmarking the controllers only")
     policies["theorem1_paper"] = Theorem1Policy  # built per condition, see resolve()
@@ -299,7 +302,16 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--conditions", nargs="*", default=list(CONDITIONS))
     p.add_argument("--model", default=None, help="an SB3 PPO .zip (default: the shipped one)")
-    p.add_argument("--vecnormalize", default=None, help="its VecNormalize .pkl, if any")
+    p.add_argument(
+        "--vecnormalize",
+        default=None,
+        help="its VecNormalize statistics, if any: a data-only .npz, or a .pkl with --allow-pickle",
+    )
+    p.add_argument(
+        "--allow-pickle",
+        action="store_true",
+        help="read a VecNormalize .pkl: a pickle runs any code it carries; only for your own files",
+    )
     p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
     p.add_argument("--envelope-episodes", type=int, default=None)
     p.add_argument("--threads", type=int, default=2)

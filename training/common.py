@@ -12,7 +12,8 @@ import yaml
 ROOT = Path(__file__).resolve().parent
 DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
 SHIPPED_MODEL = ROOT / "policies" / "ppo_rmpbalance.zip"
-SHIPPED_VECNORM = ROOT / "policies" / "ppo_rmpbalance_vecnormalize.pkl"
+SHIPPED_VECNORM = ROOT / "policies" / "ppo_rmpbalance_vecnormalize.npz"
+SHIPPED_VECNORM_PICKLE = SHIPPED_VECNORM.with_suffix(".pkl")  # SB3's own, to resume training
 
 
 def load_config(path: str | Path, env_id: str) -> dict[str, Any]:
@@ -38,40 +39,79 @@ def policy_kwargs(raw: dict[str, Any]) -> dict[str, Any]:
 class LearnedPolicy:
     """An SB3 model that acts on *raw* observations: the saved ``VecNormalize`` statistics
     normalise them first, so that it and :class:`rmp_gym.Theorem1Policy` are evaluated
-    on the same envs alike. ``predict`` follows SB3's signature."""
+    on the same envs alike. ``predict`` follows SB3's signature.
 
-    def __init__(self, model_path: str | Path, vecnormalize_path: str | Path | None = None):
-        from stable_baselines3 import PPO
+    Nothing is unpickled (:mod:`rmp_gym.artifacts`): the policy's weights and its readable
+    architecture come from the zip, the statistics from a data-only ``.npz``. A ``.pkl``
+    of ``VecNormalize`` is read only with ``allow_pickle=True``, for a file you made
+    yourself: a pickle runs whatever code it carries. ``check_digest``: verify every file
+    against its folder's ``SHA256SUMS`` first (the shipped policies have one).
+    """
 
-        self.model = PPO.load(str(model_path), device="cpu")
-        self.obs_rms = None
-        if vecnormalize_path is not None and Path(vecnormalize_path).exists():
-            import pickle
+    def __init__(
+        self,
+        model_path: str | Path,
+        vecnormalize_path: str | Path | None = None,
+        *,
+        check_digest: bool = False,
+        allow_pickle: bool = False,
+    ):
+        import rmp_gym
+        from rmp_gym.artifacts import load_normalization, load_policy, verify
 
-            with open(vecnormalize_path, "rb") as f:
-                vn = pickle.load(f)
-            self.obs_rms = vn.obs_rms
-            self.clip_obs = vn.clip_obs
-            self.epsilon = vn.epsilon
-
-    def normalize(self, obs: np.ndarray) -> np.ndarray:
-        if self.obs_rms is None:
-            return obs
-        z = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
-        return np.clip(z, -self.clip_obs, self.clip_obs).astype(np.float32)
+        spaces = rmp_gym.RMPBalanceEnv()
+        self.policy = load_policy(
+            model_path,
+            spaces.observation_space,
+            spaces.action_space,
+            check_digest=check_digest,
+        )
+        self.normalize: Any = None
+        if vecnormalize_path is not None:
+            vn = Path(vecnormalize_path)
+            if check_digest:
+                verify(vn)
+            if vn.suffix == ".npz":
+                self.normalize = load_normalization(vn)
+            elif allow_pickle:
+                self.normalize = _normalization_from_pickle(vn)
+            else:
+                raise ValueError(
+                    f"vecnormalize: {vn} is a pickle, which can run code when loaded; pass a "
+                    "data-only .npz (rmp_gym.artifacts.save_normalization), or allow_pickle="
+                    "True (--allow-pickle) for a file you made yourself"
+                )
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        action, state = self.model.predict(
-            self.normalize(np.asarray(observation, dtype=np.float32)),
-            state=state,
-            episode_start=episode_start,
-            deterministic=deterministic,
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalize is not None:
+            obs = self.normalize(obs)
+        action, state = self.policy.predict(
+            obs, state=state, episode_start=episode_start, deterministic=deterministic
         )
         return np.clip(action, -1.0, 1.0).astype(np.float32), state
 
 
+def _normalization_from_pickle(path: Path) -> Any:
+    """The observation statistics of a trusted ``VecNormalize`` pickle."""
+    import pickle
+
+    from rmp_gym.artifacts import ObsNormalization
+
+    with open(path, "rb") as f:
+        vn = pickle.load(f)  # trusted by the caller (allow_pickle)
+    if not vn.norm_obs:
+        return None
+    return ObsNormalization(
+        np.asarray(vn.obs_rms.mean, np.float64),
+        np.asarray(vn.obs_rms.var, np.float64),
+        float(vn.clip_obs),
+        float(vn.epsilon),
+    )
+
+
 def shipped_policy() -> LearnedPolicy:
-    """The PPO policy shipped in ``training/policies``."""
+    """The PPO policy shipped in ``training/policies``, checked against its digests."""
     if not SHIPPED_MODEL.exists():
         raise FileNotFoundError(f"no shipped policy at {SHIPPED_MODEL}; train one first")
-    return LearnedPolicy(SHIPPED_MODEL, SHIPPED_VECNORM)
+    return LearnedPolicy(SHIPPED_MODEL, SHIPPED_VECNORM, check_digest=True)

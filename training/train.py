@@ -24,11 +24,13 @@ from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback,
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import rmp_gym
+from rmp_gym.artifacts import save_normalization, write_digests
 from rmp_gym.sb3 import RMPVecEnv
 from training.common import (
     DEFAULT_CONFIG,
     SHIPPED_MODEL,
     SHIPPED_VECNORM,
+    SHIPPED_VECNORM_PICKLE,
     load_config,
     policy_kwargs,
 )
@@ -103,7 +105,8 @@ def train(args: argparse.Namespace) -> Path:
     model.learn(total_timesteps=cfg["n_timesteps"], callback=callbacks, progress_bar=True)
     wall = time.perf_counter() - t0
     model.save(run_dir / "model.zip")
-    venv.save(str(run_dir / "vecnormalize.pkl"))
+    venv.save(str(run_dir / "vecnormalize.pkl"))  # SB3's own (a pickle), to resume training
+    save_normalization(venv, run_dir / "vecnormalize.npz")  # data only, to act
     summary = {"timesteps": model.num_timesteps, "wall_s": round(wall, 1)}
     summary["fps"] = round(model.num_timesteps / wall, 1)
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
@@ -111,11 +114,13 @@ def train(args: argparse.Namespace) -> Path:
     if args.ship:
         SHIPPED_MODEL.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy(run_dir / "model.zip", SHIPPED_MODEL)
-        shutil.copy(run_dir / "vecnormalize.pkl", SHIPPED_VECNORM)
+        shutil.copy(run_dir / "vecnormalize.pkl", SHIPPED_VECNORM_PICKLE)
+        shutil.copy(run_dir / "vecnormalize.npz", SHIPPED_VECNORM)
         shutil.copy(run_dir / "config.yml", SHIPPED_MODEL.with_suffix(".yml"))
         (SHIPPED_MODEL.parent / "ppo_rmpbalance_summary.json").write_text(
             json.dumps(summary, indent=2)
         )
+        write_digests(SHIPPED_MODEL.parent)
         print(f"shipped to {SHIPPED_MODEL}")
     return run_dir
 
