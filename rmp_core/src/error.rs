@@ -90,6 +90,34 @@ pub(crate) fn finite(field: &str, values: impl IntoIterator<Item = f64>) -> Resu
     }
 }
 
+/// Parse JSON into `T`, an error naming the field that failed: `root.path` (`path` alone
+/// for an empty `root`), e.g. `params.j_l0[1]` or `start.max_tilt_deg`, with serde's
+/// reason and without its position in the text.
+///
+/// # Example
+/// ```
+/// let e = rmp_core::error::from_json::<rmp_core::env::EnvConfig>("", r#"{"start": {"max_tilt_deg": "9"}}"#);
+/// assert!(e.unwrap_err().to_string().starts_with("start.max_tilt_deg: invalid type: string"));
+/// ```
+pub fn from_json<T: serde::de::DeserializeOwned>(root: &str, json: &str) -> Result<T> {
+    let named = |path: String, e: &dyn std::fmt::Display| {
+        let field = match (root.is_empty(), path.as_str()) {
+            (true, "" | ".") => "config".to_string(),
+            (false, "" | ".") => root.to_string(),
+            (true, p) => p.to_string(),
+            (false, p) => format!("{root}.{p}"),
+        };
+        let why = e.to_string();
+        let why = why.split(" at line ").next().unwrap_or(&why).to_string();
+        RmpError::Invalid { field, why }
+    };
+    let mut de = serde_json::Deserializer::from_str(json);
+    let value =
+        serde_path_to_error::deserialize(&mut de).map_err(|e| named(e.path().to_string(), e.inner()))?;
+    de.end().map_err(|e| named(String::new(), &e))?;
+    Ok(value)
+}
+
 /// A count that must lie in `[min, max]` (an env count, a thread count, substeps).
 pub(crate) fn count_in(field: &str, value: u64, min: u64, max: u64) -> Result<()> {
     if (min..=max).contains(&value) {

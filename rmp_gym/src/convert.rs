@@ -71,7 +71,7 @@ pub fn vec_to_state(v: &[f64]) -> PyResult<State> {
 }
 
 fn parse<T: DeserializeOwned>(field: &str, json: &str) -> Result<T, RmpError> {
-    serde_json::from_str(json).map_err(|e| RmpError::Invalid { field: field.into(), why: e.to_string() })
+    rmp_core::error::from_json(field, json)
 }
 
 /// Parse and validate parameters (`None`: the paper's).

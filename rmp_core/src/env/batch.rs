@@ -876,8 +876,7 @@ impl BatchEnv {
     /// episode length, finite states with true rotations (within the limits while an
     /// episode runs), outputs in the observation box. An edited snapshot is refused, not run.
     pub fn from_snapshot(json: &str) -> Result<Self> {
-        let s: Snapshot = serde_json::from_str(json)
-            .map_err(|e| RmpError::Invalid { field: "snapshot".into(), why: e.to_string() })?;
+        let s: Snapshot = error::from_json("snapshot", json)?;
         s.validate()?;
         Ok(Self {
             config: s.config,

@@ -305,8 +305,7 @@ impl EnvConfig {
 
     /// Parse a configuration from JSON (missing fields take their defaults) and validate it.
     pub fn from_json(json: &str) -> Result<Self> {
-        let c: Self = serde_json::from_str(json)
-            .map_err(|e| RmpError::Invalid { field: "config".into(), why: e.to_string() })?;
+        let c: Self = error::from_json("", json)?;
         c.validate()?;
         Ok(c)
     }
