@@ -362,6 +362,8 @@ def format_value(v: Any) -> str:
 
 def _expr(e: str, consts: dict[str, str]) -> str:
     e = re.sub(r"(\.into\(\)|\s+as\s+\w+)$", "", e.strip())
+    if e.startswith("-") and not re.fullmatch(r"-[\d.e-]+", e):
+        return "−" + _expr(e[1:], consts).strip("`")
     name = e.split("::")[-1]
     if name in consts:  # a named bound (`bounds::MAX_SUBSTEPS`, `OMEGA_LIMIT`): its value
         return _expr(consts[name].replace("_", ""), consts)
@@ -384,7 +386,8 @@ def describe(check: Check, consts: dict[str, str]) -> str:
     elif check.kind == "finite":
         s = f"{each}finite"
     elif check.kind == "spd":
-        s = "symmetric positive definite"
+        bound = _expr("MAX_MATRIX_ENTRY", consts) if "MAX_MATRIX_ENTRY" in consts else ""
+        s = "symmetric positive definite" + (f", entries at most {bound} in size" if bound else "")
     elif check.kind == "rotation":
         tol = consts.get(check.args[0].split("::")[-1], check.args[0]) if check.args else ""
         s = f"a rotation (orthogonal to {tol}, det 1)" if tol else "a rotation"

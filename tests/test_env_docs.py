@@ -46,6 +46,8 @@ def _with(path: str, value: Any) -> dict[str, Any]:
 
 def _resolve(expr: str) -> float:
     expr = re.sub(r"(\.into\(\)|\s+as\s+\w+)$", "", expr.strip())
+    if expr.startswith("-"):
+        return -_resolve(expr[1:])
     if (name := expr.split("::")[-1]) in SRC.consts:  # `bounds::MAX_SUBSTEPS`, `OMEGA_LIMIT`
         return _resolve(SRC.consts[name].replace("_", ""))
     if expr in ("f64::MAX", "f64::INFINITY"):
@@ -99,13 +101,16 @@ def test_bound_matches_the_validator(check: env_docs.Check) -> None:
         assert check.path in _rejects(check.path, _set_like(default, cast(lo - step), per))
         if math.isfinite(hi):
             assert check.path in _rejects(check.path, _set_like(default, cast(hi + step), per))
-        # inclusive numeric ends are accepted (the lower one unless also `> 0`)
+        # inclusive numeric ends pass this check (the lower one unless also `> 0`); another
+        # rule across fields (ρ_min < ρ_max) may still refuse them, by its own message
         also_positive = any(c.path == check.path and c.kind == "positive" for c in CONFIG_CHECKS)
         if not any("params." in a for a in check.args):
-            if not also_positive:
-                rmp_gym.make_config(_with(check.path, _set_like(default, cast(lo), per)))
-            if math.isfinite(hi):
-                rmp_gym.make_config(_with(check.path, _set_like(default, cast(hi), per)))
+            ends = [hi] if also_positive else [lo, hi]
+            for end in (e for e in ends if math.isfinite(e)):
+                try:
+                    rmp_gym.make_config(_with(check.path, _set_like(default, cast(end), per)))
+                except ValueError as err:
+                    assert not str(err).startswith(f"{check.path} = "), err
     elif check.kind == "finite":
         assert check.path in _rejects(check.path, _set_like(default, math.nan, per))
     elif check.kind == "spd":

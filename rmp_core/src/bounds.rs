@@ -11,6 +11,18 @@
 //! | [`MAX_DT`] | 1 s control period | a balance loop runs at ≥ 1 Hz; past that RKMK4's error is no longer small |
 //! | [`MAX_STEPS_PER_CALL`] | 10⁹ integrator steps in one `closed_loop` | about 15 min on one core; Ctrl-C works throughout |
 //! | [`MAX_RECORDS`] | 10⁷ recorded samples in one `closed_loop` | ≈ 3.4 GB of output arrays |
+//!
+//! Physical magnitudes are bounded too, far beyond any robot, so that no product in
+//! the equations of motion, the energy or Theorem 1's law can overflow at a state
+//! within the limits (an unbounded mass of 3e307 kg made the energy `inf − inf = NaN`):
+//!
+//! | bound | value |
+//! |---|---|
+//! | [`MAX_MASS`] | 10⁶ kg (`m_L`, each `m_p`) |
+//! | [`MAX_G`] | 10³ m/s² |
+//! | [`MAX_LENGTH`] | 10³ m (`ρ_min`, `ρ_max`, `|s_min|`, `|s_max|`) |
+//! | [`MAX_MATRIX_ENTRY`] | 10⁹ (each entry of an inertia, damping or gain matrix, SI units) |
+//! | [`MAX_GAIN`] | 10⁹ (Theorem 1's `k`, `γ`, `a_i`) |
 
 /// Most envs in one batch.
 pub const MAX_ENVS: usize = 1 << 24;
@@ -29,3 +41,18 @@ pub const MAX_STEPS_PER_CALL: f64 = 1e9;
 
 /// Most recorded samples of one closed-loop run (`duration / record_every + 1`).
 pub const MAX_RECORDS: f64 = 1e7;
+
+/// Largest mass (kg): `m_L` and each `m_p`.
+pub const MAX_MASS: f64 = 1e6;
+
+/// Largest gravitational acceleration (m/s²).
+pub const MAX_G: f64 = 1e3;
+
+/// Largest length (m): the leg's and the tracks' limits.
+pub const MAX_LENGTH: f64 = 1e3;
+
+/// Largest magnitude of an entry of an inertia, damping or gain matrix (SI units).
+pub const MAX_MATRIX_ENTRY: f64 = 1e9;
+
+/// Largest scalar gain of Theorem 1 (`k`, `γ`, `a_i`).
+pub const MAX_GAIN: f64 = 1e9;

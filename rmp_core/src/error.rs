@@ -153,13 +153,22 @@ pub(crate) fn in_range(field: &str, value: f64, min: f64, max: f64) -> Result<()
 }
 
 /// Symmetric (each `|m_ij − m_ji|` at most 1e-12 of the largest entry) with all
-/// eigenvalues strictly positive. The test runs on `m` divided by its largest entry, so
+/// eigenvalues strictly positive, every entry at most
+/// [`MAX_MATRIX_ENTRY`](crate::bounds::MAX_MATRIX_ENTRY) in magnitude. The test runs on `m` divided by its largest entry, so
 /// that no norm or eigenvalue computation overflows, whatever the entries' size.
 pub(crate) fn spd(field: &str, m: &nalgebra::Matrix3<f64>) -> Result<()> {
     finite(field, m.iter().copied())?;
     let scale = m.amax();
     if scale == 0.0 {
         return Err(RmpError::NotPositiveDefinite { field: field.into(), why: "zero matrix".into() });
+    }
+    if scale > crate::bounds::MAX_MATRIX_ENTRY {
+        return Err(RmpError::OutOfRange {
+            field: field.into(),
+            value: scale,
+            min: -crate::bounds::MAX_MATRIX_ENTRY,
+            max: crate::bounds::MAX_MATRIX_ENTRY,
+        });
     }
     let m = m / scale; // entries in [-1, 1]; exact for a power-of-two scale, else to round-off
     if (0..3).any(|i| (0..i).any(|j| (m[(i, j)] - m[(j, i)]).abs() > 1e-12)) {

@@ -1,5 +1,6 @@
 //! Gains and targets of Theorem 1, with the paper's Section 5 values as defaults.
 
+use crate::bounds;
 use crate::error::{self, Result, RmpError};
 use crate::math::ROTATION_TOL;
 use nalgebra::{Matrix3, Vector3};
@@ -106,7 +107,9 @@ impl Gains {
     /// ```
     pub fn validate(&self) -> Result<()> {
         error::positive("gains.k", self.k)?;
+        error::in_range("gains.k", self.k, 0.0, bounds::MAX_GAIN)?;
         error::positive("gains.gamma", self.gamma)?;
+        error::in_range("gains.gamma", self.gamma, 0.0, bounds::MAX_GAIN)?;
         error::spd("gains.l_omega", &self.l_omega)?;
         error::spd("gains.p", &self.p)?;
         error::spd("gains.g", &self.g)?;
@@ -115,6 +118,12 @@ impl Gains {
             return Err(RmpError::Invalid {
                 field: "gains.a".into(),
                 why: format!("need a3 > a2 > a1 > 0, got {:?}", self.a.as_slice()),
+            });
+        }
+        if self.a.z > bounds::MAX_GAIN {
+            return Err(RmpError::Invalid {
+                field: "gains.a".into(),
+                why: format!("a3 must be at most MAX_GAIN = {:e}", bounds::MAX_GAIN),
             });
         }
         Ok(())

@@ -1,6 +1,7 @@
 //! Physical parameters of the RMP (Section 3.2.2) with the paper's Section 5 values
 //! (a NAO-like robot) as defaults.
 
+use crate::bounds;
 use crate::error::{self, Result, RmpError};
 use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
@@ -113,7 +114,7 @@ impl Params {
 
     /// Check every field: positive masses and `g`, symmetric positive-definite
     /// inertias, a damping that is zero or symmetric positive definite, and ordered
-    /// limits with `ρ_min > 0`.
+    /// limits with `ρ_min > 0`; every magnitude within [`crate::bounds`].
     ///
     /// # Example
     /// ```
@@ -124,23 +125,27 @@ impl Params {
     /// ```
     pub fn validate(&self) -> Result<()> {
         error::positive("params.m_l", self.m_l)?;
+        error::in_range("params.m_l", self.m_l, 0.0, bounds::MAX_MASS)?;
         error::positive("params.m_p", self.m_p)?;
+        error::in_range("params.m_p", self.m_p, 0.0, bounds::MAX_MASS)?;
         error::positive("params.g", self.g)?;
+        error::in_range("params.g", self.g, 0.0, bounds::MAX_G)?;
         error::spd("params.j_l0", &self.j_l0)?;
         error::spd("params.j_p0", &self.j_p0)?;
         if self.d != Matrix3::zeros() {
             error::spd("params.d", &self.d)?;
         }
         error::positive("params.rho_min", self.rho_min)?;
-        error::finite("params.rho_max", [self.rho_max])?;
+        error::in_range("params.rho_min", self.rho_min, 0.0, bounds::MAX_LENGTH)?;
+        error::in_range("params.rho_max", self.rho_max, 0.0, bounds::MAX_LENGTH)?;
         if self.rho_max <= self.rho_min {
             return Err(RmpError::Invalid {
                 field: "params.rho_max".into(),
                 why: format!("must exceed rho_min = {}", self.rho_min),
             });
         }
-        error::finite("params.s_min", [self.s_min])?;
-        error::finite("params.s_max", [self.s_max])?;
+        error::in_range("params.s_min", self.s_min, -bounds::MAX_LENGTH, bounds::MAX_LENGTH)?;
+        error::in_range("params.s_max", self.s_max, -bounds::MAX_LENGTH, bounds::MAX_LENGTH)?;
         if self.s_max <= self.s_min {
             return Err(RmpError::Invalid {
                 field: "params.s_max".into(),

@@ -19,12 +19,25 @@ SEED_LIMIT = 2**64
 
 def check_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
     """Validate an action batch: a floating array of ``shape``; returns it as contiguous
-    float32. Non-finite values are rejected by the core, before any state changes."""
+    float32. Non-finite values are rejected by the core, before any state changes.
+
+    A wider float (float64) is clipped to the box before it is rounded to float32: a
+    finite action past float32's range is clipped like any other out-of-box action (the
+    core clips to the same values), rather than overflowing to ``inf`` and being refused;
+    a non-finite one is refused here, by the same rule as the core's."""
     a = np.asarray(actions)
     if a.dtype.kind != "f":
         raise ValueError(f"actions: expected a floating-point array, got dtype {a.dtype}")
     if a.shape != shape:
         raise ValueError(f"actions: expected shape {shape}, got {a.shape}")
+    if a.dtype.itemsize > 4:
+        bad = ~np.isfinite(a)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            env, comp = divmod(k, shape[-1])
+            where = f"env {env}, component {comp}" if len(shape) == 2 else f"component {comp}"
+            raise ValueError(f"actions: non-finite value at {where}")
+        a = np.clip(a, -1.0, 1.0)
     return np.ascontiguousarray(a, dtype=np.float32)
 
 
@@ -41,12 +54,19 @@ def check_seed(seed: Any, offset: int = 0, field: str = "seed") -> int | None:
     return int(seed)
 
 
+_COUNT_LIMITS = {"num_envs": _rmp_gym.MAX_ENVS, "threads": _rmp_gym.MAX_THREADS}
+
+
 def check_count(value: Any, field: str) -> int:
     """An int given as an int (``numpy`` integers too): ``TypeError`` naming ``field``
-    for a bool, a float or a string instead of truncating or parsing it. Its range is
-    the core's to check."""
+    for a bool, a float or a string instead of truncating or parsing it, and
+    ``ValueError`` outside ``[1, bound]`` with the core's bound (``rmp_core::bounds``:
+    ``MAX_ENVS``, ``MAX_THREADS``), which the core checks again."""
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
         raise TypeError(f"{field}: expected an int, got {type(value).__name__} {value!r}")
+    limit = _COUNT_LIMITS.get(field)
+    if int(value) < 1 or (limit is not None and int(value) > limit):
+        raise ValueError(f"{field}: {value} is outside [1, {limit}]")
     return int(value)
 
 
