@@ -200,7 +200,7 @@ def test_models_construct_and_step(model: str) -> None:
         assert env.observation_space.contains(obs)
         assert 0.0 <= reward <= 1.0
         assert not terminated, info["reason"]
-    assert set(info) == {"tilt_deg", "lyapunov", "energy", "is_success", "reason"}
+    assert set(info) == {"tilt_deg", "lyapunov", "energy", "is_success", "reason", "reward_terms"}
     if model == "fixed_masses":
         np.testing.assert_array_equal(obs[29:32], 0.0)  # the masses do not move
 

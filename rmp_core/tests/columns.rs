@@ -50,6 +50,13 @@ fn step_columns_are_the_outputs() {
                             o.info.reason as u8
                         )
                     );
+                    for (k, column) in info.reward_terms.iter().enumerate() {
+                        assert_eq!(column[i], o.info.reward_terms.values()[k]);
+                    }
+                    // The terms sum to the reward: that of the step, or, after a
+                    // same-step reset, of the ended episode's last step.
+                    let terms = if o.has_final { o.final_info.reward_terms } else { o.info.reward_terms };
+                    assert_eq!(terms.total() as f32, o.reward, "{mode:?} {threads} step {k}");
                     if let Some(f) = &c.finals {
                         assert_eq!(f.has_final[i], o.has_final);
                         assert_eq!(f.obs[i * OBS_DIM..(i + 1) * OBS_DIM], o.final_obs);

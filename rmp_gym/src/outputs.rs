@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rmp_core::env::{FinalColumns, InfoColumns, OBS_DIM, OutputColumns};
+use rmp_core::env::{FinalColumns, InfoColumns, OBS_DIM, OutputColumns, RewardTerms};
 
 /// What `reset` returns: `(obs, info)`.
 pub type ResetResult<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>);
@@ -33,6 +33,11 @@ fn info_dict(py: Python<'_>, info: InfoColumns) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("energy", PyArray1::from_vec(py, info.energy))?;
     d.set_item("is_success", PyArray1::from_vec(py, info.is_success))?;
     d.set_item("reason", PyArray1::from_vec(py, info.reason))?;
+    let terms = PyDict::new(py);
+    for (name, column) in RewardTerms::NAMES.into_iter().zip(info.reward_terms) {
+        terms.set_item(name, PyArray1::from_vec(py, column))?;
+    }
+    d.set_item("reward_terms", terms)?;
     Ok(d)
 }
 

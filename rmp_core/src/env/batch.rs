@@ -14,7 +14,7 @@ use crate::env::action::action_to_input;
 use crate::env::columns::OutputColumns;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
-use crate::env::reward::{Termination, limit_reason, reward_at, success_at};
+use crate::env::reward::{RewardTerms, Termination, limit_reason, reward_terms_at, success_at};
 use crate::env::start::{
     apply_push, episode_scales, sample_push, sample_start, scaled_inertial, scaled_params,
 };
@@ -61,6 +61,9 @@ pub struct StepInfo {
     pub is_success: bool,
     /// Why the episode terminated, if it did.
     pub reason: Termination,
+    /// The terms of the step's reward, which sum to it (all zero after a reset).
+    #[serde(default)]
+    pub reward_terms: RewardTerms,
 }
 
 /// The outputs of one env for the last reset or step.
@@ -165,7 +168,8 @@ impl Snapshot {
     /// - a finite state whose rotations are rotations; while the episode runs, also within
     ///   the limits and the model's joints ([`State::validate_for`]; an ended episode's
     ///   state is past a limit by definition);
-    /// - outputs whose observations lie in the observation box, with a reward in `[0, 1]`.
+    /// - outputs whose observations lie in the observation box, with a reward in `[0, 1]`
+    ///   and finite reward terms.
     fn validate(&self) -> Result<()> {
         let bad = |i: usize, why: String| RmpError::Invalid { field: format!("snapshot.slots[{i}]"), why };
         self.config.validate()?;
@@ -207,6 +211,8 @@ impl Snapshot {
             if !in_box(&out.obs) || !in_box(&out.final_obs) || !(0.0..=1.0).contains(&out.reward) {
                 return Err(bad(i, "outputs outside the observation box or reward outside [0, 1]".into()));
             }
+            let terms = out.info.reward_terms.values().into_iter().chain(out.final_info.reward_terms.values());
+            error::finite("snapshot.outputs.reward_terms", terms)?;
         }
         Ok(())
     }
@@ -243,13 +249,20 @@ fn inertial_of(config: &EnvConfig, slot: &Slot) -> Inertial<f64> {
     scaled_inertial(&config.params, &[&slot.scales])
 }
 
-fn info_at(config: &EnvConfig, x: &State, m: &Measures<f64>, reason: Termination) -> StepInfo {
+fn info_at(
+    config: &EnvConfig,
+    x: &State,
+    m: &Measures<f64>,
+    reason: Termination,
+    reward_terms: RewardTerms,
+) -> StepInfo {
     StepInfo {
         tilt_deg: m.tilt.to_degrees(),
         lyapunov: m.kinetic + lyapunov_shaping(&config.gains, &config.targets, x),
         energy: m.kinetic + m.potential,
         is_success: reason == Termination::None && success_at(config, x, m.tilt),
         reason,
+        reward_terms,
     }
 }
 
@@ -284,7 +297,7 @@ fn start_episode(config: &EnvConfig, slot: &mut Slot, out: &mut EnvOutput) {
     out.truncated = false;
     out.has_final = false;
     let m = measures_of(&inertial_of(config, slot), &slot.state);
-    out.info = info_at(config, &slot.state, &m, Termination::None);
+    out.info = info_at(config, &slot.state, &m, Termination::None, RewardTerms::ZERO);
 }
 
 /// The first part of a control step of one env: the clipped action and its input.
@@ -362,15 +375,19 @@ fn finish_advance(
     };
     let x = &slot.state;
     slot.steps += 1;
-    out.reward =
-        if reason == Termination::NonFinite { 0.0 } else { reward_at(config, x, m.tilt, &b.action) as f32 };
+    let terms = if reason == Termination::NonFinite {
+        RewardTerms::ZERO
+    } else {
+        reward_terms_at(config, x, m.tilt, &b.action)
+    };
+    out.reward = terms.total() as f32;
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
     out.truncated = slot.steps >= u64::from(config.max_episode_steps);
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
     observe(config, x, &mut slot.rng, &mut out.obs);
-    out.info = info_at(config, x, &m, reason);
+    out.info = info_at(config, x, &m, reason, terms);
 }
 
 /// After the step: a same-step reset keeps the ended episode's last outputs apart.
@@ -752,6 +769,7 @@ impl BatchEnv {
                 reset_slot(&self.config, &mut self.slots[i], seeds.and_then(|s| s[i]), out);
             } else {
                 out.reward = 0.0;
+                out.info.reward_terms = RewardTerms::ZERO;
                 out.terminated = false;
                 out.truncated = false;
                 out.has_final = false;

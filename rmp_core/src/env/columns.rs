@@ -4,6 +4,7 @@
 //! ([`crate::env::BatchEnv::step_columns`]).
 
 use crate::env::batch::{EnvOutput, StepInfo};
+use crate::env::reward::RewardTerms;
 use crate::env::observation::OBS_DIM;
 use crate::error::{Result, try_vec};
 
@@ -20,6 +21,8 @@ pub struct InfoColumns {
     pub is_success: Vec<bool>,
     /// [`crate::env::Termination`] code.
     pub reason: Vec<u8>,
+    /// The reward's terms, one column per term in the order of [`RewardTerms::NAMES`].
+    pub reward_terms: [Vec<f64>; RewardTerms::COUNT],
 }
 
 /// The last observation and info of the envs that ended and were reset at this step
@@ -59,6 +62,14 @@ impl InfoColumns {
             energy: try_vec("num_envs", n, 0.0)?,
             is_success: try_vec("num_envs", n, false)?,
             reason: try_vec("num_envs", n, 0)?,
+            reward_terms: [
+                try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
+            ],
         })
     }
 
@@ -69,6 +80,7 @@ impl InfoColumns {
             energy: &mut self.energy,
             is_success: &mut self.is_success,
             reason: &mut self.reason,
+            reward_terms: self.reward_terms.each_mut().map(Vec::as_mut_slice),
         }
     }
 }
@@ -157,6 +169,7 @@ pub(crate) struct InfoMut<'a> {
     energy: &'a mut [f64],
     is_success: &'a mut [bool],
     reason: &'a mut [u8],
+    reward_terms: [&'a mut [f64]; RewardTerms::COUNT],
 }
 
 impl<'a> InfoMut<'a> {
@@ -166,9 +179,24 @@ impl<'a> InfoMut<'a> {
         let (e0, e1) = self.energy.split_at_mut(k);
         let (s0, s1) = self.is_success.split_at_mut(k);
         let (r0, r1) = self.reason.split_at_mut(k);
+        let [a, b, c, d, e, f] = self.reward_terms.map(|t| t.split_at_mut(k));
         (
-            Self { tilt_deg: t0, lyapunov: l0, energy: e0, is_success: s0, reason: r0 },
-            Self { tilt_deg: t1, lyapunov: l1, energy: e1, is_success: s1, reason: r1 },
+            Self {
+                tilt_deg: t0,
+                lyapunov: l0,
+                energy: e0,
+                is_success: s0,
+                reason: r0,
+                reward_terms: [a.0, b.0, c.0, d.0, e.0, f.0],
+            },
+            Self {
+                tilt_deg: t1,
+                lyapunov: l1,
+                energy: e1,
+                is_success: s1,
+                reason: r1,
+                reward_terms: [a.1, b.1, c.1, d.1, e.1, f.1],
+            },
         )
     }
 
@@ -179,6 +207,9 @@ impl<'a> InfoMut<'a> {
         self.energy[i] = info.energy;
         self.is_success[i] = info.is_success;
         self.reason[i] = info.reason as u8;
+        for (column, v) in self.reward_terms.iter_mut().zip(info.reward_terms.values()) {
+            column[i] = v;
+        }
     }
 }
 

@@ -23,7 +23,7 @@ pub use batch::{AutoresetMode, BatchEnv, EnvOutput, StepInfo};
 pub use columns::{FinalColumns, InfoColumns, OutputColumns};
 pub use kernel::Kernel;
 pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
-pub use reward::{Termination, is_success, reward, termination};
+pub use reward::{RewardTerms, Termination, is_success, reward, reward_terms, termination};
 pub use spec::{
     ActionLimits, DomainRandomization, EnvConfig, Pushes, RewardWeights, StartDistribution, SuccessCriteria,
 };

@@ -71,7 +71,8 @@ pub(crate) fn limit_reason(params: &Params, x: &State) -> Termination {
 ///   cost nothing, so `c = (a_0² + … + a_3²)/7`, what the same leg and ankle actions
 ///   cost in the full model.
 ///
-/// Heading does not enter: `Φ` depends on `Γ_L` alone.
+/// Heading does not enter: `Φ` depends on `Γ_L` alone. It is
+/// [`RewardTerms::total`] of [`reward_terms`], bit for bit.
 #[inline]
 pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
     reward_at(config, x, x.tilt(), action)
@@ -80,6 +81,73 @@ pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
 /// [`reward`] with the tilt (radians) already computed.
 #[inline]
 pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32; 7]) -> f64 {
+    reward_terms_at(config, x, tilt, action).total()
+}
+
+/// The reward's terms (`info["reward_terms"]`): the constant `alive = 1` and, for each
+/// weight of [`crate::env::RewardWeights`], its contribution `−w_k c_k ≤ 0`, so that the
+/// reward is their sum, `r = alive + tilt + rho + s + velocity + effort`, as Gymnasium's
+/// MuJoCo envs report `reward_survive`, `reward_ctrl`, ... A step that reports no reward
+/// (a reset, a non-finite step) has all terms zero ([`RewardTerms::ZERO`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RewardTerms {
+    /// The constant 1 that the costs are taken from.
+    pub alive: f64,
+    /// `−w_tilt c_tilt`.
+    pub tilt: f64,
+    /// `−w_rho c_rho` (leg length).
+    pub rho: f64,
+    /// `−w_s c_s` (proof masses).
+    pub s: f64,
+    /// `−w_velocity c_motion`.
+    pub velocity: f64,
+    /// `−w_effort c_effort`.
+    pub effort: f64,
+}
+
+impl RewardTerms {
+    /// Number of terms.
+    pub const COUNT: usize = 6;
+    /// The terms' names, in the order of [`RewardTerms::values`].
+    pub const NAMES: [&'static str; Self::COUNT] = ["alive", "tilt", "rho", "s", "velocity", "effort"];
+    /// All terms zero: no reward.
+    pub const ZERO: Self = Self { alive: 0.0, tilt: 0.0, rho: 0.0, s: 0.0, velocity: 0.0, effort: 0.0 };
+
+    /// The terms in the order of [`RewardTerms::NAMES`].
+    #[inline]
+    pub fn values(&self) -> [f64; Self::COUNT] {
+        [self.alive, self.tilt, self.rho, self.s, self.velocity, self.effort]
+    }
+
+    /// The reward: the terms summed from the left, in the order of
+    /// [`RewardTerms::NAMES`] (`a − b` and `a + (−b)` round alike, so this is
+    /// `1 − w_tilt c_tilt − …` bit for bit, and Python's `sum(terms.values())` too).
+    #[inline]
+    pub fn total(&self) -> f64 {
+        self.values().iter().fold(0.0, |acc, v| acc + v)
+    }
+}
+
+/// The terms of [`reward`].
+///
+/// # Example
+/// ```
+/// use rmp_core::env::{EnvConfig, reward, reward_terms};
+/// let (config, x) = (EnvConfig::default(), rmp_core::scenario::paper_initial_state());
+/// let a = [0.5, 0.1, -0.2, 0.0, 0.3, 0.0, -1.0];
+/// let t = reward_terms(&config, &x, &a);
+/// assert_eq!(t.total(), reward(&config, &x, &a));
+/// assert!(t.tilt < 0.0 && t.alive == 1.0);
+/// ```
+#[inline]
+pub fn reward_terms(config: &EnvConfig, x: &State, action: &[f32; 7]) -> RewardTerms {
+    reward_terms_at(config, x, x.tilt(), action)
+}
+
+/// [`reward_terms`] with the tilt (radians) already computed.
+#[inline]
+pub(crate) fn reward_terms_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32; 7]) -> RewardTerms {
     let w = &config.reward;
     let t = &config.targets;
     let tilt = (tilt / std::f64::consts::FRAC_PI_2).min(1.0);
@@ -92,11 +160,14 @@ pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32;
     let effort =
         action[..effort_components(config.model)].iter().map(|a| (*a as f64) * (*a as f64)).sum::<f64>()
             / 7.0;
-    1.0 - w.tilt * tilt
-        - w.rho * (dr * dr).min(1.0)
-        - w.s * ds.min(1.0)
-        - w.velocity * motion.min(1.0)
-        - w.effort * effort.min(1.0)
+    RewardTerms {
+        alive: 1.0,
+        tilt: -(w.tilt * tilt),
+        rho: -(w.rho * (dr * dr).min(1.0)),
+        s: -(w.s * ds.min(1.0)),
+        velocity: -(w.velocity * motion.min(1.0)),
+        effort: -(w.effort * effort.min(1.0)),
+    }
 }
 
 /// The action components the effort term charges: all seven, or the leg force and

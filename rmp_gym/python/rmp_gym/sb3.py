@@ -3,8 +3,9 @@
 ``RMPVecEnv`` is the whole batch in one object (not a ``DummyVecEnv`` of single envs):
 one Rust call steps every env and resets the ended ones in the same step, as SB3
 expects. Infos carry ``terminal_observation``, ``TimeLimit.truncated``, ``is_success``
-(of the final state when an episode ends), ``tilt_deg``, ``lyapunov``, ``energy`` and
-``reason``. Rewards are float64 (as ``SubprocVecEnv``'s and Gymnasium's vector envs').
+(of the final state when an episode ends), ``tilt_deg``, ``lyapunov``, ``energy``,
+``reason`` and ``reward_terms`` (a dict of the terms that sum to the reward, see
+:class:`rmp_gym.RMPBalanceEnv`). Rewards are float64 (as ``SubprocVecEnv``'s and Gymnasium's vector envs').
 ``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
 
 SB3's per-env contract holds: ``get_attr``, ``set_attr`` and ``env_method`` with
@@ -145,7 +146,11 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
                 obs_i, info_i = self._core.reset_to_state(i, x)
                 obs[i] = obs_i[i]
                 for key in info:
-                    info[key][i] = info_i[key][i]
+                    if key == "reward_terms":
+                        for name in info[key]:
+                            info[key][name][i] = info_i[key][name][i]
+                    else:
+                        info[key][i] = info_i[key][i]
         self.reset_infos = self._infos(info, None)
         self._reset_seeds()
         self._reset_options()
@@ -172,6 +177,7 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
     def _infos(self, info: dict[str, Any], dones: NDArray[np.bool_] | None) -> list[dict[str, Any]]:
         tilt, lyap, energy = info["tilt_deg"], info["lyapunov"], info["energy"]
         success, reason = info["is_success"], info["reason"]
+        terms = info["reward_terms"]
         if dones is not None and dones.any():
             # For an ended episode SB3 reads the info of its final state.
             fin = info["final_info"]
@@ -180,7 +186,8 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
             energy = np.where(dones, fin["energy"], energy)
             success = np.where(dones, fin["is_success"], success)
             reason = np.where(dones, fin["reason"], reason)
-        return [
+            terms = {k: np.where(dones, fin["reward_terms"][k], v) for k, v in terms.items()}
+        infos = [
             {
                 "tilt_deg": t,
                 "lyapunov": v,
@@ -198,6 +205,12 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
                 strict=True,
             )
         ]
+        # The reward's terms, one dict per env (rows of the core's columns).
+        names = list(terms)
+        rows = np.column_stack([terms[k] for k in names]).tolist()
+        for d, row in zip(infos, rows, strict=True):
+            d["reward_terms"] = dict(zip(names, row, strict=True))
+        return infos
 
     def close(self) -> None:
         self._renderer = None

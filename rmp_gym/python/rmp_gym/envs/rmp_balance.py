@@ -75,7 +75,15 @@ then still reports the task's own value (1000), not ``N``, which only the wrappe
 ## Info
 
 ``tilt_deg``, ``lyapunov`` (Theorem 1's V), ``energy``, ``is_success`` (tilt ≤ 2°,
-‖Ω_L‖ ≤ 0.1 rad/s, |ρ − ρ_e| ≤ 0.02 m), ``reason``.
+‖Ω_L‖ ≤ 0.1 rad/s, |ρ − ρ_e| ≤ 0.02 m), ``reason``, and ``reward_terms``, a dict of the
+reward's terms that sum to it, as Gymnasium's MuJoCo envs report ``reward_ctrl``:
+``alive`` (the constant 1) and, per ``reward`` weight, its contribution ``−w_k c_k``:
+``tilt``, ``rho``, ``s``, ``velocity`` (the motion cost) and ``effort``. They are
+float64, computed by the core with the reward: ``sum(info["reward_terms"].values())``
+is the reward before its rounding to float32 (within 2⁻²⁴ of the returned reward).
+After a reset (no reward yet) every term is 0. The vector envs give a dict of arrays
+(with ``_alive``, ... masks, as ``SyncVectorEnv`` nests a dict); ``RMPVecEnv`` one dict
+per env, of the final step for an ended episode.
 
 ## Arguments
 
@@ -254,17 +262,30 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
             "energy": float(info["energy"][0]),
             "is_success": bool(info["is_success"][0]),
             "reason": REASONS[int(info["reason"][0])],
+            "reward_terms": {k: float(v[0]) for k, v in info["reward_terms"].items()},
         }
 
 
-def vector_infos(info: dict[str, Any]) -> dict[str, Any]:
-    """Core info arrays in Gymnasium's vector layout (every key with its ``_key`` mask)."""
+def vector_infos(info: dict[str, Any], mask: NDArray[np.bool_] | None = None) -> dict[str, Any]:
+    """Core info arrays in Gymnasium's vector layout: every key with its ``_key`` mask
+    (``mask``, all true by default), and ``reward_terms`` a dict of arrays with masks of
+    its own, as ``SyncVectorEnv`` nests a dict-valued info."""
     out: dict[str, Any] = {}
     n = len(info["tilt_deg"])
+
+    def flag() -> NDArray[np.bool_]:
+        return np.ones(n, dtype=bool) if mask is None else mask.copy()
+
     for key in INFO_KEYS:
         value = info[key]
         out[key] = reason_strings(value) if key == "reason" else value
-        out["_" + key] = np.ones(n, dtype=bool)
+        out["_" + key] = flag()
+    terms: dict[str, Any] = {}
+    for name, value in info["reward_terms"].items():
+        terms[name] = value
+        terms["_" + name] = flag()
+    out["reward_terms"] = terms
+    out["_reward_terms"] = flag()
     return out
 
 
@@ -381,9 +402,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(has_final):
                 final_obs[i] = info["final_obs"][i]
-            final_info = vector_infos(info["final_info"])
-            for key in INFO_KEYS:
-                final_info["_" + key] = has_final.copy()
+            final_info = vector_infos(info["final_info"], has_final)
             infos.update(
                 final_obs=final_obs,
                 _final_obs=has_final,

@@ -1,0 +1,137 @@
+"""``info["reward_terms"]``: the reward's terms, which sum to it, recomputed here from the
+state and the action with NumPy (an independent computation of the formula in the env's
+docstring), in the single env, the native vector env (Gymnasium's nested layout, against
+``SyncVectorEnv``) and SB3's ``RMPVecEnv``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
+
+NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort"]
+# The reward is rounded to float32; the terms are the float64 values it was rounded from.
+F32_HALF_ULP = 2.0**-24
+
+
+def numpy_terms(config: Any, x: np.ndarray, action: np.ndarray) -> dict[str, float]:
+    """The terms of the env's reward for state ``x`` after the step and the action."""
+    w, t = config["reward"], config["targets"]
+    r_l = x[2:11].reshape(3, 3)
+    tilt = np.arctan2(np.hypot(r_l[0, 2], r_l[1, 2]), -r_l[2, 2])
+    rho, rho_dot = x[0], x[1]
+    omega_l, omega_pl, s, s_dot = x[11:14], x[23:26], x[26:29], x[29:32]
+    a = np.clip(action.astype(np.float64), -1.0, 1.0)
+    if config["model"] == "fixed_masses":
+        a = a[:4]
+    motion = (rho_dot / 0.5) ** 2 + omega_l @ omega_l + omega_pl @ omega_pl / 4 + 4 * s_dot @ s_dot
+    ds = np.sum((s - np.asarray(t["s_e"])) ** 2) / w["s_scale"] ** 2
+    return {
+        "alive": 1.0,
+        "tilt": -w["tilt"] * min(1.0, tilt / (np.pi / 2)),
+        "rho": -w["rho"] * min(1.0, ((rho - t["rho_e"]) / w["rho_scale"]) ** 2),
+        "s": -w["s"] * min(1.0, ds),
+        "velocity": -w["velocity"] * min(1.0, motion),
+        "effort": -w["effort"] * min(1.0, float(a @ a) / 7),
+    }
+
+
+@pytest.mark.parametrize("model", ["full", "fixed_masses", "two_dof_ankle"])
+def test_single_env_terms_sum_to_reward(model: str) -> None:
+    env = RMPBalanceEnv(model=model, reward={"tilt": 0.4, "effort": 0.25})
+    _, info = env.reset(seed=3)
+    assert info["reward_terms"] == dict.fromkeys(NAMES, 0.0)
+    rng = np.random.default_rng(0)
+    seen = 0
+    for _ in range(200):
+        action = rng.uniform(-1.3, 1.3, 7).astype(np.float32)
+        _, reward, terminated, truncated, info = env.step(action)
+        terms = info["reward_terms"]
+        assert list(terms) == NAMES
+        assert all(type(v) is float for v in terms.values())
+        assert abs(sum(terms.values()) - reward) <= F32_HALF_ULP
+        assert np.float32(sum(terms.values())) == np.float32(reward)
+        want = numpy_terms(env.unwrapped.config, env.unwrapped.state, action)
+        for k in NAMES:
+            assert terms[k] == pytest.approx(want[k], abs=1e-12, rel=1e-12), k
+        assert all(terms[k] <= 0.0 for k in NAMES[1:])
+        seen += 1
+        if terminated or truncated:
+            env.reset()
+    assert seen == 200
+
+
+def test_fixed_masses_proof_mass_actions_cost_nothing() -> None:
+    env = RMPBalanceEnv(model="fixed_masses")
+    env.reset(seed=1)
+    *_, info = env.step(np.array([0, 0, 0, 0, 1, 1, 1], dtype=np.float32))
+    assert info["reward_terms"]["effort"] == 0.0
+
+
+def _compare(ours: dict[str, Any], ref: dict[str, Any]) -> None:
+    """Same keys, masks and masked values, nested dicts included."""
+    assert set(ref) <= set(ours), set(ref) - set(ours)
+    for key, value in ref.items():
+        if key.startswith("_") or key in ("final_obs", "final_info"):
+            continue  # final observations: see test_autoreset; final infos: compared apart
+        mask = ref["_" + key]
+        np.testing.assert_array_equal(ours["_" + key], mask, err_msg="_" + key)
+        if isinstance(value, dict):
+            _compare(ours[key], value)
+        else:
+            np.testing.assert_array_equal(ours[key][mask], value[mask], err_msg=key)
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_vector_env_layout_is_sync_vector_envs(mode: AutoresetMode) -> None:
+    n = 4
+    ours = RMPBalanceVectorEnv(num_envs=n, autoreset_mode=mode, max_episode_steps=15)
+    ref = SyncVectorEnv(
+        [lambda: gym.make("RMPBalance-v0", max_episode_steps=15)] * n, autoreset_mode=mode
+    )
+    _, info = ours.reset(seed=5)
+    _, info_r = ref.reset(seed=5)
+    _compare(info, info_r)
+    rng = np.random.default_rng(1)
+    finals = 0
+    for _ in range(40):
+        a = rng.uniform(-1, 1, (n, 7)).astype(np.float32)
+        _, reward, _, _, info = ours.step(a)
+        _, reward_r, _, _, info_r = ref.step(a)
+        np.testing.assert_array_equal(reward, reward_r)
+        _compare(info, info_r)
+        if "final_info" in info_r:
+            finals += 1
+            _compare(info["final_info"], info_r["final_info"])
+            done = info["_final_info"]
+            total = sum(info["final_info"]["reward_terms"][k] for k in NAMES)
+            np.testing.assert_allclose(total[done], reward[done], rtol=0, atol=F32_HALF_ULP)
+        else:
+            total = sum(info["reward_terms"][k] for k in NAMES)
+            np.testing.assert_allclose(total, reward, rtol=0, atol=F32_HALF_ULP)
+    if mode == AutoresetMode.SAME_STEP:
+        assert finals >= 2
+
+
+def test_sb3_infos_carry_the_terms_of_the_final_step() -> None:
+    pytest.importorskip("stable_baselines3")
+    from rmp_gym.sb3 import RMPVecEnv
+
+    n = 3
+    venv = RMPVecEnv(num_envs=n, seed=2, max_episode_steps=10)
+    venv.reset()
+    assert all(i["reward_terms"] == dict.fromkeys(NAMES, 0.0) for i in venv.reset_infos)
+    rng = np.random.default_rng(2)
+    ended = 0
+    for _ in range(25):
+        _, reward, dones, infos = venv.step(rng.uniform(-1, 1, (n, 7)).astype(np.float32))
+        for i, info in enumerate(infos):
+            assert list(info["reward_terms"]) == NAMES
+            assert abs(sum(info["reward_terms"].values()) - reward[i]) <= F32_HALF_ULP
+            ended += int(dones[i])
+    assert ended >= 2 * n
