@@ -5,8 +5,8 @@ one Rust call steps every env and resets the ended ones in the same step, as SB3
 expects. Infos carry ``terminal_observation``, ``TimeLimit.truncated``, ``is_success``
 (of the final state when an episode ends), ``tilt_deg``, ``lyapunov``, ``energy``,
 ``reason`` and ``reward_terms`` (a dict of the terms that sum to the reward, see
-:class:`rmp_gym.RMPBalanceEnv`). Rewards are float64 (as ``SubprocVecEnv``'s and Gymnasium's vector envs').
-``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
+:class:`rmp_gym.RMPBalanceEnv`). Rewards are float64 (as ``SubprocVecEnv``'s and
+Gymnasium's vector envs'). ``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
 
 SB3's per-env contract holds: ``get_attr``, ``set_attr`` and ``env_method`` with
 ``indices`` address env ``i`` as a ``DummyVecEnv`` of single ``RMPBalanceEnv`` would
