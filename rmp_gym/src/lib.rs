@@ -48,5 +48,8 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(physics::actions_to_inputs, m)?)?;
     m.add_function(wrap_pyfunction!(physics::com, m)?)?;
     m.add_function(wrap_pyfunction!(physics::centroidal_inertia, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::batch_quantity, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::equilibrium_names, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::proposition2_rates, m)?)?;
     Ok(())
 }

@@ -477,3 +477,97 @@ pub fn centroidal_inertia<'py>(
     let i_c = rmp_core::model::centroidal_inertia(&p, &checked_state(&state, &p)?);
     Ok(Array2::from_shape_fn((3, 3), |(i, j)| i_c[(i, j)]).into_pyarray(py))
 }
+
+/// A per-state quantity of a batch of states (`N × 32`), one row of `N × k` per state:
+/// `"energy"`, `"lyapunov"`, `"lyapunov_rate"`, `"tilt_deg"` (k = 1), `"com"` (3),
+/// `"theorem1"` (7: `f_L, τ_L, u_s`), `"equilibrium"` (1: the index in
+/// [`EQUILIBRIA`]). Every row is checked as the single-state function checks its state
+/// (`ValueError` naming `state[i]`); the parameters are parsed once.
+#[pyfunction]
+#[pyo3(signature = (quantity, states, params_json=None, gains_json=None, targets_json=None, tol=1e-9))]
+pub fn batch_quantity<'py>(
+    py: Python<'py>,
+    quantity: &str,
+    states: PyReadonlyArray2<'py, f64>,
+    params_json: Option<&str>,
+    gains_json: Option<&str>,
+    targets_json: Option<&str>,
+    tol: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let shape = states.shape();
+    if shape.len() != 2 || shape[1] != STATE_LEN {
+        return Err(invalid("state", format!("expected shape (N, {STATE_LEN}), got {shape:?}")));
+    }
+    let n = shape[0];
+    if n > rmp_core::bounds::MAX_ENVS {
+        return Err(invalid("state", format!("{n} states exceed {}", rmp_core::bounds::MAX_ENVS)));
+    }
+    let p = guard(|| convert::params(params_json))?;
+    let g = guard(|| convert::gains(gains_json))?;
+    let t = guard(|| convert::targets(targets_json, &p))?;
+    if !(tol.is_finite() && tol >= 0.0) {
+        return Err(invalid("tol", format!("must be finite and ≥ 0, got {tol}")));
+    }
+    let k = match quantity {
+        "energy" | "lyapunov" | "lyapunov_rate" | "tilt_deg" | "equilibrium" => 1,
+        "com" => 3,
+        "theorem1" => 7,
+        other => return Err(invalid("quantity", format!("unknown quantity {other:?}"))),
+    };
+    let values = convert::rows2(&states);
+    let mut out = Vec::new();
+    guard(|| rmp_core::error::try_reserve("state", &mut out, n * k))?;
+    for (i, row) in values.chunks_exact(STATE_LEN).enumerate() {
+        let row_err = |e: PyErr| invalid(&format!("state[{i}]"), e.value(py).to_string());
+        let x = vec_to_state(row).map_err(row_err)?;
+        let checked = || -> PyResult<()> {
+            if quantity == "tilt_deg" || quantity == "equilibrium" {
+                if !rmp_core::math::is_rotation(&x.r_l, rmp_core::math::ROTATION_TOL) {
+                    return Err(invalid("state.r_l", "not a rotation (orthogonal, determinant 1)"));
+                }
+                Ok(())
+            } else {
+                guard(|| x.validate(&p))
+            }
+        };
+        checked().map_err(row_err)?;
+        match quantity {
+            "energy" => out.push(rmp_core::energy(&p, &x)),
+            "lyapunov" => out.push(rmp_core::lyapunov(&p, &g, &t, &x)),
+            "lyapunov_rate" => out.push(rmp_core::lyapunov_rate(&p, &g, &x)),
+            "tilt_deg" => out.push(x.tilt().to_degrees()),
+            "equilibrium" => {
+                let e = analysis::classify_equilibrium(&x, tol);
+                out.push(EQUILIBRIA.iter().position(|(_, v)| *v == e).expect("listed") as f64);
+            }
+            "com" => out.extend_from_slice(rmp_core::model::com(&x).as_slice()),
+            _ => out.extend_from_slice(&rmp_core::theorem1(&p, &g, &t, &x).to_array()),
+        }
+    }
+    Ok(Array2::from_shape_vec((n, k), out).expect("n × k values").into_pyarray(py))
+}
+
+/// The equilibrium classes of [`analysis::classify_equilibrium`], by name.
+pub const EQUILIBRIA: [(&str, analysis::Equilibrium); 3] = [
+    ("hanging", analysis::Equilibrium::Hanging),
+    ("inverted", analysis::Equilibrium::Inverted),
+    ("not_equilibrium", analysis::Equilibrium::NotEquilibrium),
+];
+
+/// The names of the equilibrium classes, indexed by the codes of `batch_quantity`.
+#[pyfunction]
+pub fn equilibrium_names() -> Vec<&'static str> {
+    EQUILIBRIA.iter().map(|(n, _)| *n).collect()
+}
+
+/// Proposition 2's `m g ρ_e / J_L,ii(ρ_e)`, i = 1, 2 (eqs. 22, 23).
+#[pyfunction]
+#[pyo3(signature = (rho_e, params_json=None))]
+pub fn proposition2_rates(rho_e: f64, params_json: Option<&str>) -> PyResult<(f64, f64)> {
+    let p = guard(|| convert::params(params_json))?;
+    if !(rho_e.is_finite() && rho_e > 0.0) {
+        return Err(invalid("rho_e", format!("must be finite and > 0, got {rho_e}")));
+    }
+    let [a, b] = analysis::proposition2_rates(&p, rho_e);
+    Ok((a, b))
+}

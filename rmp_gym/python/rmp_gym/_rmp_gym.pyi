@@ -284,3 +284,19 @@ def centroidal_inertia(
     state: NDArray[np.float64], params_json: str | None = None
 ) -> NDArray[np.float64]:
     """The RMP's centroidal inertia about its CoM in {I} (3 × 3)."""
+
+def batch_quantity(
+    quantity: str,
+    states: NDArray[np.float64],
+    params_json: str | None = None,
+    gains_json: str | None = None,
+    targets_json: str | None = None,
+    tol: float = 1e-9,
+) -> NDArray[np.float64]:
+    """A per-state quantity of ``N × 32`` states, ``N × k``."""
+
+def equilibrium_names() -> list[str]:
+    """The equilibrium classes, indexed by ``batch_quantity("equilibrium", ...)``'s codes."""
+
+def proposition2_rates(rho_e: float, params_json: str | None = None) -> tuple[float, float]:
+    """Proposition 2's ``m g ρ_e / J_L,ii(ρ_e)``, i = 1, 2."""

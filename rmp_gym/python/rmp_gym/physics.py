@@ -4,12 +4,24 @@ Every function takes optional ``params``, ``gains``, ``targets`` (dicts, merged 
 paper's values) and ``model`` (``"full"``, ``"fixed_masses"`` or ``"two_dof_ankle"``);
 the computation is the Rust core's, bit for bit the one the environments step.
 
+Every function of a state also takes a batch: an ``(N, 32)`` array of flat states (as
+``env.states()`` returns), and then answers with arrays whose first axis is ``N`` (a
+batch of states in, arrays out, never ``State`` objects). ``energy``, ``lyapunov``,
+``lyapunov_rate``, ``tilt_deg``, ``com``, ``theorem1`` and ``classify_equilibrium``
+compute the whole batch in one Rust call (parameters parsed once); ``derivative``,
+``step``, ``project_onto_joint``, ``power``, ``jacobian`` and ``centroidal_inertia``
+call the single-state function row by row, with one input for every row or one row
+of inputs per state. Each row is checked as a single state is (``ValueError`` naming
+``state[i]``).
+
 Example::
 
     from rmp_gym import physics
     x = physics.paper_initial_state()
     f_l, tau_l, u_s = physics.theorem1(x)
     x1 = physics.step(x, (f_l, tau_l, u_s), dt=1e-3)
+    physics.classify_equilibrium(x1)  # "not_equilibrium"
+    physics.proposition2_rates()  # m g ρ_e / J_L,ii: the upright's divergence rates²
 """
 
 from __future__ import annotations
@@ -26,6 +38,7 @@ from rmp_gym.config import dumps, make_gains, make_params, make_targets
 __all__ = [
     "State",
     "centroidal_inertia",
+    "classify_equilibrium",
     "closed_loop",
     "com",
     "derivative",
@@ -37,6 +50,7 @@ __all__ = [
     "paper_scenario",
     "power",
     "project_onto_joint",
+    "proposition2_rates",
     "step",
     "theorem1",
     "tilt_deg",
@@ -149,6 +163,63 @@ def as_state_array(state: StateLike | dict[str, Any]) -> NDArray[np.float64]:
     return np.ascontiguousarray(a)
 
 
+def as_state_batch(state: Any) -> NDArray[np.float64] | None:
+    """``state`` as a contiguous ``(N, 32)`` float64 array if it is a batch of flat
+    states (any 2-D array-like of real numbers), else ``None`` (one state)."""
+    if isinstance(state, State | dict):
+        return None
+    a = np.asarray(state)
+    if a.ndim != 2:
+        return None
+    a = real_array(a, "state")
+    if a.shape[1] != 32:
+        raise ValueError(f"state: expected a batch of shape (N, 32), got {a.shape}")
+    return np.ascontiguousarray(a)
+
+
+def _rows(value: Any, n: int, field: str, width: int) -> NDArray[np.float64]:
+    """An input for every row of a batch: one ``width``-vector for all, or ``(n, width)``."""
+    a = real_array(value, field)
+    if a.shape == (width,) or (width == 1 and a.ndim == 0):
+        return np.broadcast_to(a.reshape(width), (n, width))
+    if a.shape == (n, width) or (width == 1 and a.shape == (n,)):
+        return a.reshape(n, width)
+    raise ValueError(f"{field}: expected {width} values or shape ({n}, {width}), got {a.shape}")
+
+
+def _row_error(i: int, e: Exception) -> Exception:
+    return type(e)(f"state[{i}]: {e}")
+
+
+def _per_row(batch: NDArray[np.float64], f: Any, *inputs: NDArray[np.float64]) -> list[Any]:
+    """``f(row, *inputs_row)`` for every row, errors naming the row."""
+    out = []
+    for i in range(len(batch)):
+        try:
+            out.append(f(batch[i], *(u[i] for u in inputs)))
+        except (ValueError, TypeError) as e:
+            raise _row_error(i, e) from e
+    return out
+
+
+def _batch_inputs(u: Any, n: int) -> NDArray[np.float64]:
+    """``(f_l, tau_l, u_s)`` or 7 values for every row, or ``(n, 7)``."""
+    if isinstance(u, tuple) and len(u) == 3:
+        f_l, tau_l, u_s = u
+        return np.column_stack(
+            [
+                _rows(f_l, n, "input.f_l", 1),
+                _rows(tau_l, n, "input.tau_l", 3),
+                _rows(u_s, n, "input.u_s", 3),
+            ]
+        )
+    return np.ascontiguousarray(_rows(u, n, "input", 7))
+
+
+def _quantity(name: str, batch: NDArray[np.float64], **json: Any) -> NDArray[np.float64]:
+    return _rmp_gym.batch_quantity(name, batch, **json)
+
+
 def _input(u: Any) -> NDArray[np.float64]:
     if isinstance(u, tuple) and len(u) == 3:
         f_l, tau_l, u_s = u
@@ -192,7 +263,17 @@ def derivative(
     model: str | None = None,
 ) -> tuple[State, NDArray[np.float64]]:
     """The time derivative (eqs. 1–12) as a :class:`State` of rates (``Ṙ = R Ω^×``),
-    and the two-DOF ankle's constraint torque (zero for the other models)."""
+    and the two-DOF ankle's constraint torque (zero for the other models). A batch
+    gives ``(N, 32)`` rates and ``(N, 3)`` torques."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        u = _batch_inputs((f_l, tau_l, u_s), len(batch))
+        rows = _per_row(
+            batch,
+            lambda x, ui: _rmp_gym.derivative(x, np.ascontiguousarray(ui), _p(params), model),
+            u,
+        )
+        return _stack([r[0] for r in rows], (32,)), _stack([r[1] for r in rows], (3,))  # type: ignore[return-value]
     dx, torque = _rmp_gym.derivative(
         as_state_array(state), _input((f_l, tau_l, u_s)), _p(params), model
     )
@@ -210,9 +291,21 @@ def step(
     substeps: int = 1,
 ) -> State:
     """Advance by ``dt`` under the held ``input`` (``(f_l, tau_l, u_s)`` or 7 values), in
-    ``substeps`` RKMK4 steps (or ``integrator="rk4"``)."""
+    ``substeps`` RKMK4 steps (or ``integrator="rk4"``). A batch gives ``(N, 32)``."""
     if int(substeps) < 1:
         raise ValueError(f"substeps: must be at least 1, got {substeps}")
+    batch = as_state_batch(state)
+    if batch is not None:
+        u = _batch_inputs(input, len(batch))
+        p = _p(params)
+        rows = _per_row(
+            batch,
+            lambda x, ui: _rmp_gym.step(
+                x, np.ascontiguousarray(ui), dt, p, model, integrator, substeps
+            ),
+            u,
+        )
+        return _stack(rows, (32,))  # type: ignore[return-value]
     x = _rmp_gym.step(
         as_state_array(state), _input(input), dt, _p(params), model, integrator, substeps
     )
@@ -229,43 +322,91 @@ def project_onto_joint(
     step; this sets ``R_L`` to the attitude of its own Cardan angles and removes
     ``nᵀ Ω_L`` by the ankle impulse that is smallest in the leg's kinetic energy, which
     leaves the PMA's inertial rate unchanged. The other models' states come back as
-    they are."""
+    they are. A batch gives ``(N, 32)``."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        p = _p(params)
+        rows = _per_row(batch, lambda x: _rmp_gym.project_onto_joint(x, p, model))
+        return _stack(rows, (32,))  # type: ignore[return-value]
     return State.from_array(_rmp_gym.project_onto_joint(as_state_array(state), _p(params), model))
 
 
 def energy(state: StateLike, *, params: Params = None) -> float:
-    """``E = T + V_grav`` from the Lagrangian (8)."""
+    """``E = T + V_grav`` from the Lagrangian (8); ``(N,)`` for a batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        return _quantity("energy", batch, params_json=_p(params))[:, 0]  # type: ignore[return-value]
     return _rmp_gym.energy(as_state_array(state), _p(params))
 
 
 def power(
     state: StateLike, input: Any, *, params: Params = None, model: str | None = None
 ) -> float:
-    """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL``, which equals ``dE/dt``."""
+    """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL``, which equals ``dE/dt``; ``(N,)``
+    for a batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        u = _batch_inputs(input, len(batch))
+        p = _p(params)
+        rows = _per_row(
+            batch, lambda x, ui: _rmp_gym.power(x, np.ascontiguousarray(ui), p, model), u
+        )
+        return np.asarray(rows, dtype=np.float64)  # type: ignore[return-value]
     return _rmp_gym.power(as_state_array(state), _input(input), _p(params), model)
 
 
 def lyapunov(
     state: StateLike, *, params: Params = None, gains: Params = None, targets: Params = None
 ) -> float:
-    """Theorem 1's Morse–Lyapunov function ``V = V_L + V_P`` (eqs. 32, 34)."""
+    """Theorem 1's Morse–Lyapunov function ``V = V_L + V_P`` (eqs. 32, 34); ``(N,)``
+    for a batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        v = _quantity(
+            "lyapunov",
+            batch,
+            params_json=_p(params),
+            gains_json=_g(gains),
+            targets_json=_t(targets, params),
+        )
+        return v[:, 0]  # type: ignore[return-value]
     return _rmp_gym.lyapunov(as_state_array(state), _p(params), _g(gains), _t(targets, params))
 
 
 def lyapunov_rate(state: StateLike, *, params: Params = None, gains: Params = None) -> float:
-    """Eq. (39): ``−(γρ̇² + Ω_Lᵀ L_Ω Ω_L + Ω_PLᵀ D Ω_PL + ṡᵀ G ṡ)``."""
+    """Eq. (39): ``−(γρ̇² + Ω_Lᵀ L_Ω Ω_L + Ω_PLᵀ D Ω_PL + ṡᵀ G ṡ)``; ``(N,)`` for a
+    batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        v = _quantity("lyapunov_rate", batch, params_json=_p(params), gains_json=_g(gains))
+        return v[:, 0]  # type: ignore[return-value]
     return _rmp_gym.lyapunov_rate(as_state_array(state), _p(params), _g(gains))
 
 
 def theorem1(
     state: StateLike, *, params: Params = None, gains: Params = None, targets: Params = None
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
-    """Theorem 1's law (eqs. 28–30): ``(f_l, tau_l, u_s)``."""
+    """Theorem 1's law (eqs. 28–30): ``(f_l, tau_l, u_s)``; for a batch ``(N,)``,
+    ``(N, 3)``, ``(N, 3)``."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        u = _quantity(
+            "theorem1",
+            batch,
+            params_json=_p(params),
+            gains_json=_g(gains),
+            targets_json=_t(targets, params),
+        )
+        return u[:, 0], u[:, 1:4], u[:, 4:7]  # type: ignore[return-value]
     return _rmp_gym.theorem1(as_state_array(state), _p(params), _g(gains), _t(targets, params))
 
 
 def tilt_deg(state: StateLike) -> float:
-    """Tilt of the leg from upright, ``arccos(−e3ᵀ Γ_L)``, in degrees."""
+    """Tilt of the leg from upright, ``arccos(−e3ᵀ Γ_L)``, in degrees; ``(N,)`` for a
+    batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        return _quantity("tilt_deg", batch)[:, 0]  # type: ignore[return-value]
     return _rmp_gym.tilt_deg(as_state_array(state))
 
 
@@ -273,7 +414,16 @@ def jacobian(
     state: StateLike, input: Any, *, params: Params = None, model: str | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The linearisation ``(A, B)`` (20 × 20, 20 × 7) in local coordinates
-    ``(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)``, by central differences."""
+    ``(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)``, by central differences; for a
+    batch ``(N, 20, 20)`` and ``(N, 20, 7)``."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        u = _batch_inputs(input, len(batch))
+        p = _p(params)
+        rows = _per_row(
+            batch, lambda x, ui: _rmp_gym.jacobian(x, np.ascontiguousarray(ui), p, model), u
+        )
+        return _stack([r[0] for r in rows], (20, 20)), _stack([r[1] for r in rows], (20, 7))
     return _rmp_gym.jacobian(as_state_array(state), _input(input), _p(params), model)
 
 
@@ -312,7 +462,10 @@ def paper_scenario(**kwargs: Any) -> dict[str, NDArray[np.float64]]:
 
 def com(state: StateLike, *, params: Params = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (eq. 3); ``e3``
-    points down, so upright puts it at ``(0, 0, −ρ)``."""
+    points down, so upright puts it at ``(0, 0, −ρ)``; ``(N, 3)`` for a batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        return _quantity("com", batch, params_json=_p(params))
     return _rmp_gym.com(as_state_array(state), _p(params))
 
 
@@ -320,5 +473,61 @@ def centroidal_inertia(state: StateLike, *, params: Params = None) -> NDArray[np
     """The whole RMP's centroidal (composite rigid body, "locked") inertia about its CoM,
     in {I}, 3 × 3: ``R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ``, ``R_P = R_L R_PL``, ``J_P(s) =
     J_P0 + K_P(s)`` (from the Lagrangian (8): with the hip and the tracks locked, the
-    kinetic energy is ``½ m |ḃ|² + ½ ωᵀ I_c ω``)."""
+    kinetic energy is ``½ m |ḃ|² + ½ ωᵀ I_c ω``); ``(N, 3, 3)`` for a batch."""
+    batch = as_state_batch(state)
+    if batch is not None:
+        p = _p(params)
+        return _stack(_per_row(batch, lambda x: _rmp_gym.centroidal_inertia(x, p)), (3, 3))
     return _rmp_gym.centroidal_inertia(as_state_array(state), _p(params))
+
+
+def _stack(rows: list[Any], shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """Rows of a batch stacked, ``(0, *shape)`` for an empty batch."""
+    if not rows:
+        return np.zeros((0, *shape))
+    return np.stack([np.asarray(r, dtype=np.float64).reshape(shape) for r in rows])
+
+
+EQUILIBRIA: tuple[str, ...] = tuple(_rmp_gym.equilibrium_names())
+"""The equilibrium classes of :func:`classify_equilibrium` (eqs. 20, 21)."""
+
+
+def classify_equilibrium(state: StateLike, *, tol: float = 1e-9) -> Any:
+    """Which equilibrium manifold the state is on (eqs. 20, 21): ``"inverted"`` (E2: at
+    rest, every rate at most ``tol``, with ``Γ_L = −e3`` to within ``tol``: upright, held
+    by ``f_L = m g``), ``"hanging"`` (E1: ``Γ_L = +e3``) or ``"not_equilibrium"``. The
+    core's ``analysis::classify_equilibrium``; an ``(N,)`` array of those names for a
+    batch.
+
+    Example::
+
+        >>> physics.classify_equilibrium(physics.State(rho=0.35))
+        'inverted'
+    """
+    if not (isinstance(tol, int | float) and not isinstance(tol, bool)):
+        raise TypeError(f"tol: expected a real number, got {type(tol).__name__}")
+    batch = as_state_batch(state)
+    one = batch is None
+    if batch is None:
+        batch = as_state_array(state).reshape(1, 32)
+    codes = _quantity("equilibrium", batch, tol=float(tol))[:, 0].astype(np.intp)
+    names = np.asarray(EQUILIBRIA, dtype=object)[codes]
+    return str(names[0]) if one else names
+
+
+def proposition2_rates(rho_e: float | None = None, *, params: Params = None) -> NDArray[np.float64]:
+    """Proposition 2 (eqs. 22, 23): ``m g ρ_e / J_L,ii(ρ_e)`` for ``i = 1, 2`` (1/s²), the
+    leg's tilt eigenvalues being ``λ = ±√(…)`` (real: divergent) at the inverted
+    equilibrium and ``±i√(…)`` at the hanging one. ``rho_e``: the leg length (m;
+    default the paper's target ``ρ_e = 0.35``).
+
+    Example::
+
+        >>> np.sqrt(physics.proposition2_rates())  # the upright RMP diverges at ≈ 3.4 /s
+        array([3.3979..., 3.4716...])
+    """
+    if rho_e is None:
+        rho_e = float(make_targets(None, params)["rho_e"])
+    if isinstance(rho_e, bool) or not isinstance(rho_e, int | float | np.floating):
+        raise TypeError(f"rho_e: expected a real number, got {type(rho_e).__name__}")
+    return np.array(_rmp_gym.proposition2_rates(float(rho_e), _p(params)))
