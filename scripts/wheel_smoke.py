@@ -44,4 +44,25 @@ venv.close()
 
 x = rmp_gym.physics.paper_initial_state()
 assert abs(rmp_gym.physics.tilt_deg(x) - 48.6) < 0.1
+# Package data (issue 12 item 11): shipped policies, tuned gains, benchmark conditions.
+from rmp_gym import conditions, policies  # noqa: E402
+
+assert "ppo_rmpbalance" in policies.available(), policies.available()
+assert where.parent in policies.POLICY_DIR.resolve().parents
+assert policies.metadata("ppo_rmpbalance")["env_id"] == "RMPBalance-v0"
+env = gym.make("RMPBalance-v0")
+obs, _ = env.reset(seed=0)
+tuned = rmp_gym.Theorem1Policy(env, gains=policies.theorem1_tuned_gains())
+assert env.action_space.contains(tuned(obs))
+assert "nominal" in conditions.CONDITIONS
+try:
+    import stable_baselines3  # noqa: F401
+except ImportError:
+    print("stable-baselines3 not installed: policies.load not exercised")
+else:
+    policy = policies.load("ppo_rmpbalance")
+    for _ in range(100):
+        obs, _, terminated, truncated, _ = env.step(policy.predict(obs)[0])
+        assert not (terminated or truncated)
+    print("shipped policy loaded and run from the wheel")
 print(f"rmp_gym {rmp_gym.__version__} from {where.parent}: env, vector env, expert, physics ok")

@@ -59,7 +59,7 @@ def test_wilson_interval():
     assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == 1.0
 
 
-@pytest.mark.skipif(not SHIPPED_MODEL.exists(), reason="no shipped policy in training/policies")
+@pytest.mark.skipif(not SHIPPED_MODEL.exists(), reason="no shipped policy in rmp_gym/data/policies")
 @pytest.mark.slow
 def test_shipped_policy_nominal_success():
     ep, _ = run_episodes(shipped_policy(), {}, N_NOMINAL, 0, False)

@@ -26,11 +26,12 @@ import yaml
 from tqdm import tqdm
 
 from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, _rmp_gym, make_config, physics
+from rmp_gym import policies as policies_data
+from rmp_gym.conditions import CONDITIONS, push_envelope_condition
 from rmp_gym.config import dumps
-from training.common import ROOT, SHIPPED_MODEL, SHIPPED_VECNORM, LearnedPolicy
-from training.conditions import CONDITIONS, push_envelope_condition
+from training.common import SHIPPED_MODEL, SHIPPED_VECNORM, LearnedPolicy
 
-TUNED_GAINS = ROOT / "configs" / "theorem1_tuned.yml"
+TUNED_GAINS = policies_data.TUNED_GAINS  # package data: rmp_gym.policies.theorem1_tuned_gains()
 SETTLE_DEG = 5.0  # settled: tilt below this and staying there to the end
 
 

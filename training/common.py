@@ -9,10 +9,14 @@ from typing import Any
 import numpy as np
 import yaml
 
+from rmp_gym.policies import POLICY_DIR
+
 ROOT = Path(__file__).resolve().parent
 DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
-SHIPPED_MODEL = ROOT / "policies" / "ppo_rmpbalance.zip"
-SHIPPED_VECNORM = ROOT / "policies" / "ppo_rmpbalance_vecnormalize.pkl"
+# Shipped policies are package data (rmp_gym/data/policies, see rmp_gym.policies): the
+# one copy, which `train.py --ship` writes and `rmp_gym.policies.load` reads.
+SHIPPED_MODEL = POLICY_DIR / "ppo_rmpbalance.zip"
+SHIPPED_VECNORM = POLICY_DIR / "ppo_rmpbalance_vecnormalize.pkl"
 
 
 def load_config(path: str | Path, env_id: str) -> dict[str, Any]:
@@ -71,7 +75,7 @@ class LearnedPolicy:
 
 
 def shipped_policy() -> LearnedPolicy:
-    """The PPO policy shipped in ``training/policies``."""
+    """The PPO policy shipped in ``rmp_gym/data/policies`` (package data)."""
     if not SHIPPED_MODEL.exists():
         raise FileNotFoundError(f"no shipped policy at {SHIPPED_MODEL}; train one first")
     return LearnedPolicy(SHIPPED_MODEL, SHIPPED_VECNORM)

@@ -1,50 +1,6 @@
-"""The benchmark's conditions: named overrides of the default task's configuration."""
+"""The benchmark's conditions now ship with the package: :mod:`rmp_gym.conditions` is
+their one source (this module re-exports it for ``python -m training.benchmark``)."""
 
-from __future__ import annotations
+from rmp_gym.conditions import CONDITIONS, push_envelope_condition
 
-from typing import Any
-
-from rmp_gym import default_config
-
-
-def _halved_limits() -> dict[str, Any]:
-    a = default_config()["action"]
-    f0, f1 = a["f_l"]
-    mid, half = 0.5 * (f0 + f1), 0.25 * (f1 - f0)
-    return {
-        "f_l": [mid - half, mid + half],
-        "tau_l": [0.5 * t for t in a["tau_l"]],
-        "u_s": [0.5 * u for u in a["u_s"]],
-    }
-
-
-#: Each condition is (description, config overrides, start from the paper's state?).
-CONDITIONS: dict[str, tuple[str, dict[str, Any], bool]] = {
-    "nominal": ("the default task", {}, False),
-    "saturation": (
-        "actuator limits halved (|τ_L,i| ≤ 7.5 N·m, |u_s,i| ≤ 1 N, f_L ∈ [13.75, 41.25] N)",
-        {"action": _halved_limits()},
-        False,
-    ),
-    "pushes": (
-        "random horizontal impulses at the CoM: 1 % chance per step, 0.5–1.5 N·s",
-        {"pushes": {"probability": 0.01, "impulse": [0.5, 1.5]}},
-        False,
-    ),
-    "mismatch": (
-        "masses and inertias randomised ±20 % per episode (controllers keep nominal ones)",
-        {"randomization": {"mass_frac": 0.2, "inertia_frac": 0.2}},
-        False,
-    ),
-    "noise": (
-        "Gaussian observation noise, σ = 0.02 on every component",
-        {"obs_noise_std": 0.02},
-        False,
-    ),
-    "paper_start": ("the Section 5 initial state (Φ(0) = 48.6°)", {}, True),
-}
-
-
-def push_envelope_condition(magnitude: float) -> dict[str, Any]:
-    """Pushes of one fixed magnitude (N·s), 0.5 % chance per step (≈ 5 per episode)."""
-    return {"pushes": {"probability": 0.005, "impulse": [magnitude, magnitude]}}
+__all__ = ["CONDITIONS", "push_envelope_condition"]

@@ -1,7 +1,7 @@
 """Train PPO on RMPBalance-v0 from a config file keyed by env id.
 
     python -m training.train --config training/configs/ppo.yml --seed 0
-    python -m training.train --seed 0 --ship   # also copy the result to training/policies
+    python -m training.train --seed 0 --ship   # also copy the result to rmp_gym/data/policies
 
 A run directory (``runs/<env>_<seed>_<time>``) records the config, the package version,
 TensorBoard logs, evaluations (with success rate), checkpoints and the final model with its
@@ -132,7 +132,11 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--n-envs", type=int, default=None, help="override n_envs")
     p.add_argument("--run-dir", default=None)
     p.add_argument("--torch-threads", type=int, default=1)
-    p.add_argument("--ship", action="store_true", help="copy the result to training/policies")
+    p.add_argument(
+        "--ship",
+        action="store_true",
+        help="copy the result to rmp_gym/data/policies (package data)",
+    )
     args = p.parse_args(argv)
     args.argv = argv
     train(args)

@@ -1,6 +1,6 @@
 """Tune Theorem 1's gains for RMPBalance-v0 by a grid search on held-out seeds.
 
-    python -m training.tune_expert            # writes training/configs/theorem1_tuned.yml
+    python -m training.tune_expert            # writes rmp_gym/data/theorem1_tuned.yml
 
 The paper's gains were chosen for one 120 s simulation; the task asks for balance within
 20 s at 50 Hz under actuator limits. The search scales the paper's gains (k and γ of the

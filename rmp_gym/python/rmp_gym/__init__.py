@@ -15,17 +15,21 @@ from rmp_gym.config import default_config, make_config, make_gains, make_params,
 from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv
 from rmp_gym.experts import Theorem1Policy
 
+from rmp_gym import conditions, policies  # isort: skip  (they use the names above)
+
 __all__ = [
     "RMPBalanceEnv",
     "RMPBalanceVectorEnv",
     "Theorem1Policy",
     "__version__",
+    "conditions",
     "default_config",
     "make_config",
     "make_gains",
     "make_params",
     "make_targets",
     "physics",
+    "policies",
 ]
 
 ENV_ID = "RMPBalance-v0"
