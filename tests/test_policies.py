@@ -12,9 +12,9 @@ import rmp_gym
 from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, conditions, policies
 
 pytest.importorskip("stable_baselines3")
-from stable_baselines3.common.vec_env import VecNormalize  # noqa: E402
+from stable_baselines3.common.vec_env import VecNormalize
 
-from rmp_gym.sb3 import RMPVecEnv  # noqa: E402
+from rmp_gym.sb3 import RMPVecEnv
 
 NAME = "ppo_rmpbalance"
 
