@@ -33,10 +33,24 @@ The static background (sky, ground, grid, reference line, bar frame) is rendered
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["RMPRenderer", "tilt_from_upright_deg"]
+__all__ = ["CAMERAS", "RMPMultiViewRenderer", "RMPRenderer", "tilt_from_upright_deg"]
+
+CAMERAS: dict[str, tuple[float, float, float]] = {
+    "oblique": (-58.0, 22.0, 3.5),
+    "front": (-90.0, 15.0, 3.5),
+    "side": (0.0, 15.0, 3.5),
+    "top": (-90.0, 89.0, 3.5),
+}
+"""Named views, ``(azimuth_deg, elevation_deg, distance)``: ``oblique`` (the default),
+``front`` (looking along ``e2``: shows the tilt about ``e2``), ``side`` (along ``e1``:
+the tilt about ``e1``) and ``top`` (from above: the direction of the tilt). A tilt in
+the plane through the camera is foreshortened in any single view; ``front`` and
+``side`` together show every tilt at full size, as :class:`RMPMultiViewRenderer` does."""
 
 FloatArray = NDArray[np.float32]
 
@@ -125,9 +139,20 @@ class RMPRenderer:
         elevation_deg: float = 22.0,
         distance: float = 3.5,
         show_tilt_bar: bool = True,
+        camera: str | None = None,
     ) -> None:
+        for name, v in (("width", width), ("height", height)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer):
+                raise TypeError(f"{name}: expected an int, got {type(v).__name__}")
         if width < 16 or height < 16:
             raise ValueError("width and height must be at least 16 pixels")
+        if camera is not None:
+            if camera not in CAMERAS:
+                raise ValueError(f"camera: {camera!r} is not one of {list(CAMERAS)}")
+            azimuth_deg, elevation_deg, distance = CAMERAS[camera]
+        if not (np.isfinite(distance) and distance > fit_radius):
+            raise ValueError(f"distance: must exceed fit_radius = {fit_radius} m, got {distance}")
+        self.camera = camera
         self.width = int(width)
         self.height = int(height)
         self.track_half_length = float(track_half_length)
@@ -492,18 +517,22 @@ class RMPRenderer:
     # ------------------------------------------------------------------ render
     def render(
         self,
-        rho: float,
-        r_l: NDArray[np.floating],
-        r_pl: NDArray[np.floating],
-        s: NDArray[np.floating],
+        rho: Any,
+        r_l: NDArray[np.floating] | None = None,
+        r_pl: NDArray[np.floating] | None = None,
+        s: NDArray[np.floating] | None = None,
         tilt_deg: float | None = None,
     ) -> NDArray[np.uint8]:
         """Draw one state and return an ``uint8`` frame of shape ``(height, width, 3)``.
 
+        ``render(state)`` takes a whole state: a :class:`rmp_gym.physics.State` or its
+        flat 32 values (``env.unwrapped.state``); ``render(rho, r_l, r_pl, s)`` the parts
+        that are drawn.
+
         Parameters
         ----------
         rho:
-            Leg length (m), ankle to hip.
+            Leg length (m), ankle to hip; or a whole state (then nothing else).
         r_l:
             ``R_L``, the rotation from the leg frame {L} to the inertial frame {I}.
         r_pl:
@@ -517,6 +546,10 @@ class RMPRenderer:
         A state with a non-finite entry (a diverged simulation) gives the empty scene
         with a full, red-bordered tilt bar. The returned array is a new array each call.
         """
+        if r_l is None:
+            rho, r_l, r_pl, s = _parts(rho)
+        elif r_pl is None or s is None:
+            raise TypeError("render: pass a whole state, or rho, r_l, r_pl and s")
         r_l = np.asarray(r_l, dtype=np.float64).reshape(3, 3)
         r_pl = np.asarray(r_pl, dtype=np.float64).reshape(3, 3)
         s = np.asarray(s, dtype=np.float64).reshape(3)
@@ -601,3 +634,38 @@ class RMPRenderer:
         if self.show_tilt_bar:
             self._draw_tilt_bar(canvas, float(tilt_deg))
         return canvas.astype(np.uint8)
+
+
+def _parts(state: Any) -> tuple[float, NDArray, NDArray, NDArray]:
+    """``(rho, R_L, R_PL, s)`` of a ``physics.State`` or a flat 32-value state."""
+    if hasattr(state, "to_array"):
+        state = state.to_array()
+    x = np.asarray(state, dtype=np.float64)
+    if x.shape != (32,):
+        raise ValueError(f"state: expected a physics.State or 32 values, got shape {x.shape}")
+    return float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
+
+
+class RMPMultiViewRenderer:
+    """Several named views of one state side by side, in one ``(height, width, 3)``
+    frame (each view ``width // len(views)`` wide; the last takes the remainder), so
+    that no tilt hides: the default ``("front", "side")`` shows the tilt about each
+    horizontal axis at full size. ``render`` takes what :meth:`RMPRenderer.render`
+    takes."""
+
+    def __init__(
+        self, width: int = 960, height: int = 480, views: tuple[str, ...] = ("front", "side")
+    ) -> None:
+        if not views:
+            raise ValueError("views: expected at least one named view")
+        n = len(views)
+        widths = [width // n] * (n - 1) + [width - (width // n) * (n - 1)]
+        self.width, self.height, self.views = width, height, tuple(views)
+        self._renderers = [
+            RMPRenderer(w, height, camera=v, show_tilt_bar=(i == 0))
+            for i, (w, v) in enumerate(zip(widths, views, strict=True))
+        ]
+
+    def render(self, *args: Any, **kwargs: Any) -> NDArray[np.uint8]:
+        frames = [r.render(*args, **kwargs) for r in self._renderers]
+        return np.concatenate(frames, axis=1)

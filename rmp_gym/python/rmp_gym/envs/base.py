@@ -186,15 +186,27 @@ class CoreBacked:
 
     # -- frames and pickling ----------------------------------------------------------
 
+    _render_options: dict[str, Any] | None = None
+
+    def configure_renderer(self, **options: Any) -> None:
+        """Frame options for ``render()``: ``width``, ``height`` (pixels), ``camera`` (a
+        name of :data:`rmp_gym.render.CAMERAS`) or ``azimuth_deg``, ``elevation_deg``,
+        ``distance``, ``show_tilt_bar``, or ``views=("front", "side")`` for several views
+        side by side (:class:`rmp_gym.render.RMPMultiViewRenderer`). Checked at once
+        (``ValueError``/``TypeError``); ``call("configure_renderer", ...)`` on vector envs."""
+        from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
+
+        if "views" in options:
+            renderer: Any = RMPMultiViewRenderer(**options)
+        else:
+            renderer = RMPRenderer(**options)
+        self._render_options = dict(options)
+        self._renderer = renderer
+
     def _frame(self, index: int) -> NDArray[np.uint8]:
         if self._renderer is None:
-            from rmp_gym.render import RMPRenderer
-
-            self._renderer = RMPRenderer()
-        x = self._core.states()[index]
-        return self._renderer.render(
-            float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
-        )
+            self.configure_renderer(**(self._render_options or {}))
+        return self._renderer.render(self._core.states()[index])
 
     def _render_env(self, index: int) -> NDArray[np.uint8] | None:
         if self.render_mode is None:
