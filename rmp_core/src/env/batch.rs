@@ -211,7 +211,8 @@ impl Snapshot {
             if !in_box(&out.obs) || !in_box(&out.final_obs) || !(0.0..=1.0).contains(&out.reward) {
                 return Err(bad(i, "outputs outside the observation box or reward outside [0, 1]".into()));
             }
-            let terms = out.info.reward_terms.values().into_iter().chain(out.final_info.reward_terms.values());
+            let terms =
+                out.info.reward_terms.values().into_iter().chain(out.final_info.reward_terms.values());
             error::finite("snapshot.outputs.reward_terms", terms)?;
         }
         Ok(())

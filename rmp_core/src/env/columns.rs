@@ -4,8 +4,8 @@
 //! ([`crate::env::BatchEnv::step_columns`]).
 
 use crate::env::batch::{EnvOutput, StepInfo};
-use crate::env::reward::RewardTerms;
 use crate::env::observation::OBS_DIM;
+use crate::env::reward::RewardTerms;
 use crate::error::{Result, try_vec};
 
 /// The info of every env, one column per key.
