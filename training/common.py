@@ -9,10 +9,14 @@ from typing import Any
 import numpy as np
 import yaml
 
+from rmp_gym.policies import POLICY_DIR
+
 ROOT = Path(__file__).resolve().parent
 DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
-SHIPPED_MODEL = ROOT / "policies" / "ppo_rmpbalance.zip"
-SHIPPED_VECNORM = ROOT / "policies" / "ppo_rmpbalance_vecnormalize.npz"
+# Shipped policies are package data (rmp_gym/data/policies, see rmp_gym.policies): the
+# one copy, which `train.py --ship` writes and `rmp_gym.policies.load` reads.
+SHIPPED_MODEL = POLICY_DIR / "ppo_rmpbalance.zip"
+SHIPPED_VECNORM = POLICY_DIR / "ppo_rmpbalance_vecnormalize.npz"
 SHIPPED_VECNORM_PICKLE = SHIPPED_VECNORM.with_suffix(".pkl")  # SB3's own, to resume training
 
 
@@ -111,7 +115,8 @@ def _normalization_from_pickle(path: Path) -> Any:
 
 
 def shipped_policy() -> LearnedPolicy:
-    """The PPO policy shipped in ``training/policies``, checked against its digests."""
+    """The PPO policy shipped in ``rmp_gym/data/policies`` (package data), checked
+    against its digests."""
     if not SHIPPED_MODEL.exists():
         raise FileNotFoundError(f"no shipped policy at {SHIPPED_MODEL}; train one first")
     return LearnedPolicy(SHIPPED_MODEL, SHIPPED_VECNORM, check_digest=True)

@@ -23,12 +23,14 @@ __all__ = [
     "Theorem1Expert",
     "__version__",
     "actions_to_inputs",
+    "batch_quantity",
     "centroidal_inertia",
     "closed_loop",
     "com",
     "defaults_json",
     "derivative",
     "energy",
+    "equilibrium_names",
     "jacobian",
     "lyapunov",
     "lyapunov_rate",
@@ -36,6 +38,7 @@ __all__ = [
     "paper_initial_state",
     "power",
     "project_onto_joint",
+    "proposition2_rates",
     "step",
     "theorem1",
     "tilt_deg",
@@ -284,3 +287,19 @@ def centroidal_inertia(
     state: NDArray[np.float64], params_json: str | None = None
 ) -> NDArray[np.float64]:
     """The RMP's centroidal inertia about its CoM in {I} (3 × 3)."""
+
+def batch_quantity(
+    quantity: str,
+    states: NDArray[np.float64],
+    params_json: str | None = None,
+    gains_json: str | None = None,
+    targets_json: str | None = None,
+    tol: float = 1e-9,
+) -> NDArray[np.float64]:
+    """A per-state quantity of ``N × 32`` states, ``N × k``."""
+
+def equilibrium_names() -> list[str]:
+    """The equilibrium classes, indexed by ``batch_quantity("equilibrium", ...)``'s codes."""
+
+def proposition2_rates(rho_e: float, params_json: str | None = None) -> tuple[float, float]:
+    """Proposition 2's ``m g ρ_e / J_L,ii(ρ_e)``, i = 1, 2."""
