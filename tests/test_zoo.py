@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -11,7 +12,11 @@ import numpy as np
 import pytest
 import yaml
 
-pytest.importorskip("rl_zoo3")
+# Only looked up, never imported here: importing rl_zoo3 patches Gymnasium's TimeLimit
+# for the whole process (rl_zoo3.gym_patches adds "TimeLimit.truncated" to every info),
+# which would change what the other tests see. Zoo runs in subprocesses below.
+if importlib.util.find_spec("rl_zoo3") is None:
+    pytest.skip("rl_zoo3 is not installed", allow_module_level=True)
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecMonitor
 

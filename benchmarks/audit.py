@@ -1,0 +1,292 @@
+"""Bad-input audit: every class of input a user can pass, tried many times, each case
+judged by what the process did with it.
+
+    python -m benchmarks.audit            # ≈ 2 min here; writes results/audit.md
+    python -m benchmarks.audit --cases 50 # a quick look
+
+Cases run in worker processes (one per class), so a crash or a hang costs one case, not
+the audit: a worker that dies is counted as a **crash** on the case it was running and
+is restarted; a case that takes longer than ``--timeout`` seconds is a **hang** (its
+worker is killed). Every other case is one of
+
+- **accepted**: the call worked and what it returned is finite and inside its box;
+- **clean error**: ``ValueError``/``TypeError``/``MemoryError`` whose message starts
+  with the path of a field, and the env's snapshot unchanged;
+- **internal error**: any other exception, or a message with "internal error";
+- **silent nonsense**: accepted with a NaN or out-of-box output, or an error that names
+  no field, or an env changed by a refused call.
+
+Inputs are drawn from a seeded generator (``--seed``): configurations with 1–3 fields
+changed to extreme, wrong-typed or junk values, start states near and past the limits,
+action arrays of every float width with NaN/inf/huge entries, seeds and counts of every
+type, edited snapshots, physics parameters, and closed-loop sizes (of which a valid run
+longer than 10⁵ steps is shortened: Ctrl-C within such runs is `tests/test_reliability.py`'s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import queue
+import re
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+CLASSES = ["configs", "states", "actions", "seeds", "counts", "snapshots", "physics", "sizes"]
+OUTCOMES = ["accepted", "clean error", "internal error", "silent nonsense", "crash", "hang"]
+FIELD = re.compile(r"^[A-Za-z_]\w*(\.\w+|\[\d+\])*(:|\s|=|$)")
+
+
+def _junk(rng: np.random.Generator) -> Any:
+    kind = rng.integers(9)
+    return [
+        lambda: float(rng.choice([np.nan, np.inf, -np.inf, 1e308, -1e308, 0.0, -1.0, 1e-300])),
+        lambda: int(rng.choice([-1, 0, 2**31, 2**63, -(2**63)])) * int(rng.integers(1, 3)),
+        lambda: 2**70,
+        lambda: "0.5",
+        lambda: None,
+        lambda: bool(rng.integers(2)),
+        lambda: [1.0, 2.0],
+        lambda: {"x": 1.0},
+        lambda: float(rng.normal() * 10.0 ** rng.integers(-10, 300)),
+    ][kind]()
+
+
+def _leaves(d: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    out = []
+    for k, v in d.items():
+        p = f"{prefix}.{k}" if prefix else k
+        out += _leaves(v, p) if isinstance(v, dict) else [(p, v)]
+    return out
+
+
+def _mutated(rng: np.random.Generator, default: Any) -> Any:
+    if isinstance(default, list) and rng.random() < 0.6:
+        a = np.array(default, dtype=object)
+        a.reshape(-1)[rng.integers(a.size)] = _junk(rng)
+        return a.tolist()
+    if isinstance(default, int | float) and not isinstance(default, bool) and rng.random() < 0.5:
+        return float(default) * float(rng.choice([-1.0, 0.0, 1e3, 1e9, 1e300]))
+    return _junk(rng)
+
+
+def case(cls: str, rng: np.random.Generator) -> dict[str, Any]:
+    """One input of class ``cls``, as plain data (sent to the worker)."""
+    import rmp_gym
+
+    if cls == "configs":
+        leaves = _leaves(rmp_gym.default_config())
+        kwargs: dict[str, Any] = {}
+        for i in rng.choice(len(leaves), size=rng.integers(1, 4), replace=False):
+            path, default = leaves[i]
+            *head, last = path.split(".")
+            node = kwargs
+            for part in head:
+                node = node.setdefault(part, {})
+            node[last] = _mutated(rng, default)
+        return {"kwargs": kwargs}
+    if cls == "states":
+        x: list[Any] = rmp_gym.physics.paper_initial_state().to_array().tolist()
+        x[rng.integers(32)] = _junk(rng) if rng.random() < 0.7 else float(rng.normal() * 10)
+        return {"state": x}
+    if cls == "actions":
+        dtype = str(rng.choice(["float16", "float32", "float64", "int64", "object"]))
+        a: list[Any] = (
+            rng.normal(size=int(rng.choice([7, 7, 7, 6, 14]))) * 10.0 ** rng.integers(0, 40)
+        ).tolist()
+        j = _junk(rng)
+        a[rng.integers(len(a))] = j if isinstance(j, float) else 0.0
+        if dtype == "int64":  # a float beyond int64 would fail in numpy, before our code
+            a = [int(np.clip(v, -9, 9)) if np.isfinite(v) else 0 for v in a]
+        return {"action": a, "dtype": dtype}
+    if cls == "seeds":
+        return {"seed": _junk(rng) if rng.random() < 0.7 else int(rng.integers(0, 2**63))}
+    if cls == "counts":
+        return {"num_envs": _junk(rng), "threads": _junk(rng) if rng.random() < 0.5 else 1}
+    if cls == "snapshots":
+        return {"where": int(rng.integers(1 << 30)), "value": _junk(rng)}
+    if cls == "physics":
+        leaves = _leaves(rmp_gym.default_config()["params"])
+        path, default = leaves[rng.integers(len(leaves))]
+        return {"params": {path: _mutated(rng, default)}, "fn": int(rng.integers(4))}
+    if cls == "sizes":
+        h = float(10.0 ** rng.uniform(-15, 0))
+        duration = float(10.0 ** rng.uniform(-3, 300))
+        if 1e5 < duration / h <= 1e9:  # valid but minutes long: keep the audit short
+            duration = 1e5 * h * float(rng.uniform(0.1, 1.0))
+        return {"duration": duration, "h": h, "record_every": float(10.0 ** rng.uniform(-15, 2))}
+    raise ValueError(cls)
+
+
+def _in_box(env: Any, obs: Any) -> bool:
+    o = np.asarray(obs, dtype=np.float32)
+    return bool(np.all(np.isfinite(o)) and env.observation_space.contains(o))
+
+
+def _edit_json(value: Any, where: int, new: Any) -> Any:
+    """Replace the ``where``-th leaf (mod their count) of a JSON value by ``new``."""
+    leaves: list[tuple[Any, Any]] = []
+
+    def walk(v: Any) -> None:
+        items = v.items() if isinstance(v, dict) else enumerate(v) if isinstance(v, list) else []
+        for k, c in items:
+            if isinstance(c, dict | list) and c:
+                walk(c)
+            else:
+                leaves.append((v, k))
+
+    walk(value)
+    parent, key = leaves[where % len(leaves)]
+    parent[key] = new
+    return value
+
+
+def run(cls: str, c: dict[str, Any]) -> str:
+    """Apply one case; its outcome (not crash/hang, which the parent sees)."""
+    import gymnasium as gym
+
+    import rmp_gym
+    from rmp_gym import _rmp_gym, physics
+    from rmp_gym.sb3 import RMPVecEnv
+
+    env: Any = None
+    before = None
+    try:
+        if cls == "configs":
+            env = rmp_gym.RMPBalanceEnv(**c["kwargs"])
+            obs, _ = env.reset(seed=0)
+            ok = _in_box(env, obs)
+            for _ in range(10):
+                obs, r, term, trunc, info = env.step(np.full(7, 0.5, np.float32))
+                ok &= _in_box(env, obs) and 0 <= r <= 1 and not np.isnan(info["energy"])
+                if term or trunc:
+                    break
+            return "accepted" if ok else "silent nonsense"
+        env = gym.make("RMPBalance-v0", obs_noise_std=0.01)
+        env.reset(seed=1)
+        before = env.unwrapped._core.snapshot()
+        if cls == "states":
+            obs, _ = env.reset(options={"state": c["state"]})
+            return "accepted" if _in_box(env, obs) else "silent nonsense"
+        if cls == "actions":
+            a = np.array(c["action"], dtype=c["dtype"])
+            obs, r, *_ = env.step(a)
+            return "accepted" if _in_box(env, obs) and 0 <= r <= 1 else "silent nonsense"
+        if cls == "seeds":
+            env.reset(seed=c["seed"])
+            s = c["seed"]
+            valid = s is None or (isinstance(s, int) and not isinstance(s, bool) and 0 <= s < 2**64)
+            return "accepted" if valid else "silent nonsense"
+        if cls == "counts":
+            v = RMPVecEnv(num_envs=c["num_envs"], threads=c["threads"], seed=0)
+            n = c["num_envs"]
+            valid = isinstance(n, int) and not isinstance(n, bool)
+            return "accepted" if valid and v.num_envs == n else "silent nonsense"
+        if cls == "snapshots":
+            import json
+
+            core = _rmp_gym.BatchEnv(None, 3, 0, "same_step", 1)
+            core.step(np.zeros((3, 7), np.float32))
+            snap = _edit_json(json.loads(core.snapshot()), c["where"], c["value"])
+            again = _rmp_gym.BatchEnv.from_snapshot(json.dumps(snap))
+            obs, r, *_ = again.step(np.zeros((3, 7), np.float32))
+            ok = bool(np.all(np.isfinite(obs)) and np.all((r >= 0) & (r <= 1)))
+            return "accepted" if ok else "silent nonsense"
+        if cls == "physics":
+            x = physics.paper_initial_state()
+            fn = [physics.energy, physics.lyapunov, physics.theorem1, physics.jacobian][c["fn"]]
+            args = (x, np.zeros(7)) if c["fn"] == 3 else (x,)
+            out = fn(*args, params=c["params"])
+            parts = out if isinstance(out, tuple) else (out,)
+            finite = all(np.all(np.isfinite(np.asarray(o, dtype=float))) for o in parts)
+            return "accepted" if finite else "silent nonsense"
+        if cls == "sizes":
+            out = physics.closed_loop(**c)
+            return "accepted" if np.all(np.isfinite(out["states"])) else "silent nonsense"
+        raise ValueError(cls)
+    except (ValueError, TypeError, MemoryError, OverflowError) as e:
+        msg = str(e)
+        if "internal error" in msg:
+            return "internal error"
+        if isinstance(e, OverflowError) or not FIELD.match(msg):
+            return "silent nonsense"  # an error that names no field
+        if before is not None and env.unwrapped._core.snapshot() != before:
+            return "silent nonsense"  # refused, but changed the env
+        return "clean error"
+    except Exception:
+        return "internal error"
+
+
+def _worker(cls: str, jobs: Any, results: Any) -> None:
+    import warnings
+
+    warnings.simplefilter("ignore")
+    while (job := jobs.get()) is not None:
+        results.put((job[0], run(cls, job[1])))
+
+
+def audit_class(cls: str, cases: list[dict[str, Any]], timeout: float) -> Counter[str]:
+    ctx = mp.get_context("spawn")
+    counts: Counter[str] = Counter()
+    i = 0
+    while i < len(cases):
+        jobs, results = ctx.Queue(), ctx.Queue()
+        w = ctx.Process(target=_worker, args=(cls, jobs, results), daemon=True)
+        w.start()
+        while i < len(cases):
+            jobs.put((i, cases[i]))
+            try:
+                _, outcome = results.get(timeout=timeout + 20.0 * (i == 0))  # start-up
+            except queue.Empty:
+                counts["crash" if not w.is_alive() else "hang"] += 1
+                w.kill()
+                i += 1
+                break
+            counts[outcome] += 1
+            i += 1
+        else:
+            jobs.put(None)
+            w.join(10)
+    return counts
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--cases", type=int, default=250, help="cases per class")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timeout", type=float, default=20.0, help="seconds before a case is a hang")
+    p.add_argument("--out", default="results/audit.md")
+    args = p.parse_args(argv)
+    rng = np.random.default_rng(args.seed)
+    rows = []
+    t0 = time.perf_counter()
+    for cls in CLASSES:
+        cases = [case(cls, rng) for _ in range(args.cases)]
+        counts = audit_class(cls, cases, args.timeout)
+        rows.append((cls, args.cases, counts))
+        print(cls, dict(counts), flush=True)
+    total: Counter[str] = sum((c for *_, c in rows), Counter())
+    head = "| class | cases | " + " | ".join(OUTCOMES) + " |"
+    lines = [
+        "# Bad-input audit",
+        "",
+        f"`python -m benchmarks.audit --cases {args.cases} --seed {args.seed}` "
+        f"({time.perf_counter() - t0:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
+        "",
+        head,
+        "|" + "---|" * (len(OUTCOMES) + 2),
+    ]
+    for cls, n, counts in [*rows, ("**all**", args.cases * len(CLASSES), total)]:
+        lines.append(f"| {cls} | {n} | " + " | ".join(str(counts[o]) for o in OUTCOMES) + " |")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
