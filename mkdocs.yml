@@ -18,6 +18,7 @@ nav:
   - Environments: []  # filled by docs/hooks.py, one page per registered env id
   - Physics: physics.md
   - Errata: errata.md
+  - Reliability: reliability.md
   - Python API: api.md
   - Rust API: rust.md
   - Citing: citing.md
