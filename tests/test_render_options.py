@@ -68,3 +68,113 @@ def test_env_configure_renderer() -> None:
     venv.reset(seed=0)
     venv.call("configure_renderer", width=40, height=30)
     assert all(f.shape == (30, 40, 3) for f in venv.render())
+
+
+# -- the overlay (time, tilt, V) and the constructors' render_options -------------------
+
+
+def read_overlay(frame: np.ndarray, renderer: RMPRenderer, n_lines: int) -> list[str]:
+    """The overlay's text read back from a frame: each character cell thresholded and
+    matched exactly against the font (so every glyph must be drawn where it belongs)."""
+    from rmp_gym.render import _GLYPH_BITS
+
+    ov = renderer._overlay
+    k, pad = ov.scale, 2 * ov.scale
+    ink = frame.astype(int).min(axis=2) > 200  # white text on the dark box
+    lines = []
+    for j in range(n_lines):
+        text = ""
+        for i in range(40):
+            y = ov.y0 + pad + j * ov.line
+            x = ov.x0 + pad + i * ov.advance
+            cell = ink[y : y + 7 * k : k, x : x + 5 * k : k]
+            if cell.shape != (7, 5):
+                break
+            match = [c for c, g in _GLYPH_BITS.items() if np.array_equal(g > 0, cell)]
+            if not match:
+                break
+            text += match[0]
+        lines.append(text.rstrip())
+    return lines
+
+
+def test_overlay_writes_time_tilt_and_v() -> None:
+    x = physics.paper_initial_state()
+    plain = RMPRenderer(480, 480)
+    r = RMPRenderer(480, 480, overlay=True)
+    frame = r.render(x, time_s=1.25, lyapunov=1.9597)
+    assert read_overlay(frame, r, 3) == ["t = 1.25 s", "tilt = 48.6°", "V = 1.96"]
+    # Only the box differs from the plain frame.
+    diff = np.any(frame != plain.render(x), axis=2)
+    ys, xs = np.nonzero(diff)
+    assert diff.any() and ys.max() < 120 and xs.max() < 200
+    # Without time and V only the tilt is written; small frames use the unscaled font.
+    small = RMPRenderer(120, 100, overlay=True, camera="front")
+    assert read_overlay(small.render(x), small, 1) == ["tilt = 48.6°"]
+    assert read_overlay(r.render(x, lyapunov=3e-7), r, 2) == ["tilt = 48.6°", "V = 3.00e-07"]
+    # A diverged state: the empty scene, and the overlay says so.
+    bad = r.render(np.full(32, np.nan), time_s=2.0, lyapunov=float("nan"))
+    assert read_overlay(bad, r, 3) == ["t = 2.00 s", "tilt = nan°", "V = nan"]
+
+
+def test_overlay_options_are_checked() -> None:
+    with pytest.raises(TypeError, match="overlay"):
+        RMPRenderer(overlay="yes")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="views"):
+        RMPMultiViewRenderer(views="front")  # type: ignore[arg-type]
+    m = RMPMultiViewRenderer(480, 240, overlay=True)
+    frame = m.render(physics.paper_initial_state(), time_s=0.0, lyapunov=1.0)
+    assert read_overlay(frame[:, :240], m._renderers[0], 3)[1] == "tilt = 48.6°"
+
+
+def test_env_render_options_keyword() -> None:
+    from rmp_gym import Theorem1Policy
+
+    opts = {"width": 320, "height": 240, "camera": "front", "overlay": True}
+    env = gym.make("RMPBalance-v0", render_mode="rgb_array", render_options=opts)
+    assert "render_options" not in env.unwrapped.config
+    obs, _ = env.reset(seed=0, options={"state": physics.paper_initial_state()})
+    policy = Theorem1Policy(env)
+    for _ in range(10):
+        obs, _, _, _, info = env.step(policy(obs))
+    frame = env.render()
+    assert frame.shape == (240, 320, 3)
+    r = env.unwrapped._renderer
+    v = info["lyapunov"]
+    want = ["t = 0.20 s", f"tilt = {info['tilt_deg']:.1f}°", f"V = {v:.3g}"]
+    assert read_overlay(frame, r, 3) == want
+    # Pickling keeps the options (the renderer itself is rebuilt).
+    import pickle
+
+    again = pickle.loads(pickle.dumps(env.unwrapped))
+    np.testing.assert_array_equal(again.render(), frame)
+
+    venv = gym.make_vec(
+        "RMPBalance-v0",
+        num_envs=2,
+        render_mode="rgb_array",
+        render_options={"width": 64, "height": 48},
+    )
+    venv.reset(seed=0)
+    assert [f.shape for f in venv.render()] == [(48, 64, 3)] * 2
+    assert "render_options" not in venv.unwrapped.config
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "field"),
+    [
+        ([("width", 64)], TypeError, "render_options"),
+        ({"colour": "red"}, ValueError, "render_options.colour"),
+        ({"camera": "nope"}, ValueError, "render_options.camera"),
+        ({"overlay": 1}, TypeError, "render_options.overlay"),
+        ({"width": 64.5}, TypeError, "render_options.width"),
+        ({"views": ("front",), "camera": "side"}, ValueError, "render_options.camera"),
+    ],
+)
+def test_env_render_options_are_validated(options: object, error: type, field: str) -> None:
+    for make in (
+        lambda: gym.make("RMPBalance-v0", render_mode="rgb_array", render_options=options),
+        lambda: gym.make_vec("RMPBalance-v0", num_envs=2, render_options=options),
+    ):
+        with pytest.raises(error, match=field.replace(".", r"\.")):
+            make()

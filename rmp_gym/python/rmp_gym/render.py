@@ -109,6 +109,98 @@ def _tilt_colour(fraction: float) -> NDArray[np.float64]:
     return amber + (red - amber) * ((f - 0.5) / 0.5)
 
 
+# A 5 × 7 bitmap font for the overlay: digits, the signs of numbers and the letters the
+# labels use. Each glyph is seven rows of five bits ("#" = ink).
+_GLYPHS: dict[str, tuple[str, ...]] = {
+    "0": (" ### ", "#   #", "#  ##", "# # #", "##  #", "#   #", " ### "),
+    "1": ("  #  ", " ##  ", "  #  ", "  #  ", "  #  ", "  #  ", " ### "),
+    "2": (" ### ", "#   #", "    #", "   # ", "  #  ", " #   ", "#####"),
+    "3": ("#####", "   # ", "  #  ", "   # ", "    #", "#   #", " ### "),
+    "4": ("   # ", "  ## ", " # # ", "#  # ", "#####", "   # ", "   # "),
+    "5": ("#####", "#    ", "#### ", "    #", "    #", "#   #", " ### "),
+    "6": ("  ## ", " #   ", "#    ", "#### ", "#   #", "#   #", " ### "),
+    "7": ("#####", "    #", "   # ", "  #  ", " #   ", " #   ", " #   "),
+    "8": (" ### ", "#   #", "#   #", " ### ", "#   #", "#   #", " ### "),
+    "9": (" ### ", "#   #", "#   #", " ####", "    #", "   # ", " ##  "),
+    ".": ("     ", "     ", "     ", "     ", "     ", " ##  ", " ##  "),
+    "-": ("     ", "     ", "     ", "#####", "     ", "     ", "     "),
+    "+": ("     ", "  #  ", "  #  ", "#####", "  #  ", "  #  ", "     "),
+    "=": ("     ", "     ", "#####", "     ", "#####", "     ", "     "),
+    " ": ("     ",) * 7,
+    "°": (" ##  ", "#  # ", "#  # ", " ##  ", "     ", "     ", "     "),
+    "e": ("     ", "     ", " ### ", "#   #", "#####", "#    ", " ### "),
+    "i": ("  #  ", "     ", " ##  ", "  #  ", "  #  ", "  #  ", " ### "),
+    "l": (" ##  ", "  #  ", "  #  ", "  #  ", "  #  ", "  #  ", " ### "),
+    "n": ("     ", "     ", "# ## ", "##  #", "#   #", "#   #", "#   #"),
+    "f": ("  ## ", " #  #", " #   ", "###  ", " #   ", " #   ", " #   "),
+    "a": ("     ", "     ", " ### ", "    #", " ####", "#   #", " ####"),
+    "s": ("     ", "     ", " ####", "#    ", " ### ", "    #", "#### "),
+    "t": (" #   ", " #   ", "###  ", " #   ", " #   ", " #  #", "  ## "),
+    "V": ("#   #", "#   #", "#   #", "#   #", "#   #", " # # ", "  #  "),
+}
+_GLYPH_BITS = {
+    c: np.array([[ch == "#" for ch in row] for row in rows], dtype=np.float32)
+    for c, rows in _GLYPHS.items()
+}
+
+
+def _format_value(x: float, digits: int = 3) -> str:
+    """A number for the overlay, in the font's characters (``inf``/``nan`` spelt)."""
+    if not np.isfinite(x):
+        return "nan" if np.isnan(x) else ("-inf" if x < 0 else "inf")
+    if x != 0.0 and not 1e-2 <= abs(x) < 1e4:
+        return f"{x:.{digits - 1}e}"
+    return f"{x:.{digits}g}" if abs(x) < 1.0 else f"{x:.{max(digits - 1, 0)}f}"
+
+
+class _Overlay:
+    """Text lines (time, tilt, V) drawn in a dark translucent box under the tilt bar,
+    in the 5 × 7 font scaled by an integer factor to the frame size."""
+
+    def __init__(self, width: int, height: int, top: int) -> None:
+        self.scale = max(1, round(min(width, height) / 240))
+        k = self.scale
+        block = np.ones((k, k), dtype=np.float32)
+        self.glyphs = {c: np.kron(g, block) for c, g in _GLYPH_BITS.items()}
+        self.advance = 6 * k  # 5 columns and a space
+        self.line = 9 * k  # 7 rows and 2 of leading
+        self.x0 = max(round(12 * min(width, height) / 480), 2)
+        self.y0 = top
+        self.width, self.height = width, height
+
+    def lines(self, tilt_deg: float, time_s: float | None, lyapunov: float | None) -> list[str]:
+        out = []
+        if time_s is not None:
+            out.append(f"t = {time_s:.2f} s")
+        out.append(f"tilt = {tilt_deg:.1f}°")
+        if lyapunov is not None:
+            out.append(f"V = {_format_value(lyapunov)}")
+        return out
+
+    def draw(self, canvas: FloatArray, lines: list[str]) -> None:
+        k, adv = self.scale, self.advance
+        n_chars = max(len(s) for s in lines)
+        pad = 2 * k
+        box_w = n_chars * adv - k + 2 * pad
+        box_h = len(lines) * self.line - 2 * k + 2 * pad
+        x0, y0 = self.x0, self.y0
+        x1, y1 = min(x0 + box_w, self.width), min(y0 + box_h, self.height)
+        if x1 <= x0 or y1 <= y0:
+            return
+        ink = np.zeros((box_h, box_w), dtype=np.float32)
+        blank = self.glyphs[" "]
+        for j, text in enumerate(lines):
+            top = pad + j * self.line
+            for i, ch in enumerate(text):
+                g = self.glyphs.get(ch, blank)
+                left = pad + i * adv
+                ink[top : top + 7 * k, left : left + 5 * k] = g
+        ink = ink[: y1 - y0, : x1 - x0]
+        region = canvas[y0:y1, x0:x1]
+        region *= np.float32(0.45)  # the translucent dark box
+        region += ink[..., None] * (np.float32(255.0) - region)
+
+
 class RMPRenderer:
     """Software renderer of RMP states as RGB frames.
 
@@ -126,6 +218,12 @@ class RMPRenderer:
         above the ankle.
     show_tilt_bar:
         Draw the tilt indicator bar in the top-left corner.
+    camera:
+        A named view of :data:`CAMERAS` (overrides the three angles above).
+    overlay:
+        Write the tilt (degrees) and, when :meth:`render` is given them, the time (s)
+        and Theorem 1's ``V`` on the frame, in white on a dark box under the tilt bar.
+        The envs pass both (``render_options={"overlay": True}``).
     """
 
     def __init__(
@@ -140,7 +238,12 @@ class RMPRenderer:
         distance: float = 3.5,
         show_tilt_bar: bool = True,
         camera: str | None = None,
+        overlay: bool = False,
     ) -> None:
+        if not isinstance(overlay, bool | np.bool_):
+            raise TypeError(f"overlay: expected a bool, got {type(overlay).__name__}")
+        if not isinstance(show_tilt_bar, bool | np.bool_):
+            raise TypeError(f"show_tilt_bar: expected a bool, got {type(show_tilt_bar).__name__}")
         for name, v in (("width", width), ("height", height)):
             if isinstance(v, bool) or not isinstance(v, int | np.integer):
                 raise TypeError(f"{name}: expected an int, got {type(v).__name__}")
@@ -160,6 +263,9 @@ class RMPRenderer:
         self._setup_camera(fit_radius, azimuth_deg, elevation_deg, distance)
         self._setup_ground_rays()
         self._setup_tilt_bar()
+        self.overlay = bool(overlay)
+        below_bar = self._bar_outer[3] + max(round(6 * min(self.width, self.height) / 480), 2)
+        self._overlay = _Overlay(self.width, self.height, below_bar if show_tilt_bar else 4)
         self._xs = np.arange(self.width, dtype=np.float32)
         self._ys = np.arange(self.height, dtype=np.float32)
         self._background = self._make_background()
@@ -522,6 +628,9 @@ class RMPRenderer:
         r_pl: NDArray[np.floating] | None = None,
         s: NDArray[np.floating] | None = None,
         tilt_deg: float | None = None,
+        *,
+        time_s: float | None = None,
+        lyapunov: float | None = None,
     ) -> NDArray[np.uint8]:
         """Draw one state and return an ``uint8`` frame of shape ``(height, width, 3)``.
 
@@ -542,6 +651,9 @@ class RMPRenderer:
         tilt_deg:
             Tilt shown by the indicator bar (degrees); ``None`` computes the tilt from
             upright, ``arccos(-e3^T R_L e3)``, from ``r_l``.
+        time_s, lyapunov:
+            The time (s) and Theorem 1's ``V`` that the overlay writes (with
+            ``overlay=True``; each line only when given).
 
         A state with a non-finite entry (a diverged simulation) gives the empty scene
         with a full, red-bordered tilt bar. The returned array is a new array each call.
@@ -561,6 +673,9 @@ class RMPRenderer:
             np.copyto(self._canvas, self._background)
             if self.show_tilt_bar:
                 self._draw_tilt_bar(self._canvas, 180.0)
+            if self.overlay:
+                lines = self._overlay.lines(float("nan"), time_s, lyapunov)
+                self._overlay.draw(self._canvas, lines)
             return self._canvas.astype(np.uint8)
         if tilt_deg is None or not np.isfinite(tilt_deg):
             tilt_deg = tilt_from_upright_deg(r_l)
@@ -633,6 +748,8 @@ class RMPRenderer:
 
         if self.show_tilt_bar:
             self._draw_tilt_bar(canvas, float(tilt_deg))
+        if self.overlay:
+            self._overlay.draw(canvas, self._overlay.lines(float(tilt_deg), time_s, lyapunov))
         return canvas.astype(np.uint8)
 
 
@@ -651,18 +768,26 @@ class RMPMultiViewRenderer:
     frame (each view ``width // len(views)`` wide; the last takes the remainder), so
     that no tilt hides: the default ``("front", "side")`` shows the tilt about each
     horizontal axis at full size. ``render`` takes what :meth:`RMPRenderer.render`
-    takes."""
+    takes; ``overlay=True`` writes time, tilt and V on the first view."""
 
     def __init__(
-        self, width: int = 960, height: int = 480, views: tuple[str, ...] = ("front", "side")
+        self,
+        width: int = 960,
+        height: int = 480,
+        views: tuple[str, ...] = ("front", "side"),
+        *,
+        overlay: bool = False,
     ) -> None:
+        if isinstance(views, str) or not isinstance(views, tuple | list):
+            raise TypeError(f"views: expected a tuple of view names, got {views!r}")
         if not views:
             raise ValueError("views: expected at least one named view")
         n = len(views)
         widths = [width // n] * (n - 1) + [width - (width // n) * (n - 1)]
         self.width, self.height, self.views = width, height, tuple(views)
+        self.overlay = bool(overlay)
         self._renderers = [
-            RMPRenderer(w, height, camera=v, show_tilt_bar=(i == 0))
+            RMPRenderer(w, height, camera=v, show_tilt_bar=(i == 0), overlay=overlay and i == 0)
             for i, (w, v) in enumerate(zip(widths, views, strict=True))
         ]
 

@@ -47,6 +47,30 @@ def render_fps(dt: float) -> int | float:
     return int(whole) if whole >= 1 and abs(fps - whole) <= 1e-9 * fps else fps
 
 
+RENDER_OPTIONS = frozenset(
+    {"width", "height", "camera", "azimuth_deg", "elevation_deg", "distance"}
+    | {"show_tilt_bar", "overlay", "views", "track_half_length", "fit_radius"}
+)
+"""The options of ``configure_renderer`` and the constructors' ``render_options``."""
+_MULTI_VIEW_OPTIONS = frozenset({"width", "height", "views", "overlay"})
+
+
+def make_renderer(options: Mapping[str, Any]) -> Any:
+    """An ``RMPRenderer`` (or ``RMPMultiViewRenderer``, with ``views``) for frame options,
+    checked: ``ValueError``/``TypeError`` naming the option."""
+    from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
+
+    for key in options:
+        if key not in RENDER_OPTIONS:
+            raise ValueError(f"{key}: not a render option (one of {sorted(RENDER_OPTIONS)})")
+    if "views" in options:
+        for key in options:
+            if key not in _MULTI_VIEW_OPTIONS:
+                raise ValueError(f"{key}: not an option of several views (views=...)")
+        return RMPMultiViewRenderer(**options)
+    return RMPRenderer(**options)
+
+
 def random_seed() -> int:
     """A fresh 63-bit seed from the OS, for envs created without one."""
     return secrets.randbits(63)
@@ -191,22 +215,45 @@ class CoreBacked:
     def configure_renderer(self, **options: Any) -> None:
         """Frame options for ``render()``: ``width``, ``height`` (pixels), ``camera`` (a
         name of :data:`rmp_gym.render.CAMERAS`) or ``azimuth_deg``, ``elevation_deg``,
-        ``distance``, ``show_tilt_bar``, or ``views=("front", "side")`` for several views
-        side by side (:class:`rmp_gym.render.RMPMultiViewRenderer`). Checked at once
-        (``ValueError``/``TypeError``); ``call("configure_renderer", ...)`` on vector envs."""
-        from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
-
-        if "views" in options:
-            renderer: Any = RMPMultiViewRenderer(**options)
-        else:
-            renderer = RMPRenderer(**options)
+        ``distance``, ``show_tilt_bar``, ``overlay`` (write the episode's time, the tilt
+        and Theorem 1's V on the frame), or ``views=("front", "side")`` for several views
+        side by side (:class:`rmp_gym.render.RMPMultiViewRenderer`; with ``width``,
+        ``height`` and ``overlay`` only). Checked at once (``ValueError``/``TypeError``
+        naming the option); ``call("configure_renderer", ...)`` on vector envs. The
+        constructors' ``render_options={...}`` keyword passes the same options."""
+        self._renderer = make_renderer(options)
         self._render_options = dict(options)
-        self._renderer = renderer
+
+    def _init_render_options(self, options: Any) -> None:
+        """The constructors' ``render_options`` keyword (``None``: the defaults)."""
+        if options is None:
+            self._render_options, self._renderer = None, None
+            return
+        if not isinstance(options, Mapping):
+            raise TypeError(f"render_options: expected a dict, got {type(options).__name__}")
+        try:
+            self.configure_renderer(**dict(options))
+        except (TypeError, ValueError) as e:
+            raise type(e)(f"render_options.{e}") from None
 
     def _frame(self, index: int) -> NDArray[np.uint8]:
         if self._renderer is None:
             self.configure_renderer(**(self._render_options or {}))
-        return self._renderer.render(self._core.states()[index])
+        x = self._core.states()[index]
+        if not self._renderer.overlay:
+            return self._renderer.render(x)
+        t = float(self._core.episode_steps()[index]) * self._config["dt"]
+        with np.errstate(all="ignore"):
+            try:
+                v = _rmp_gym.lyapunov(
+                    x,
+                    self._core.episode_params_json(index),
+                    dumps(self._config["gains"]),
+                    dumps(self._config["targets"]),
+                )
+            except ValueError:  # a diverged state
+                v = float("nan")
+        return self._renderer.render(x, time_s=t, lyapunov=v)
 
     def _render_env(self, index: int) -> NDArray[np.uint8] | None:
         if self.render_mode is None:

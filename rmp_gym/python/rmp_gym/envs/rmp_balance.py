@@ -93,7 +93,18 @@ Any field of the Rust ``EnvConfig`` as a keyword, nested dicts merged into the d
 ``action``, ``start``, ``randomization`` (``mass_frac``, ``inertia_frac``), ``pushes``
 (``probability``, ``impulse``), ``obs_noise_std``, ``reward``, ``success``; and
 ``render_mode="rgb_array"`` (``metadata["render_fps"]`` is ``1/dt``: one frame per control
-step, as Gymnasium's MuJoCo envs). ``env.unwrapped.config`` reports the complete
+step, as Gymnasium's MuJoCo envs) with ``render_options``, a dict of frame options (not
+part of ``config``): ``width``, ``height`` (pixels, default 480), ``camera`` (``"oblique"``,
+``"front"``, ``"side"``, ``"top"``) or ``azimuth_deg``/``elevation_deg``/``distance``,
+``show_tilt_bar``, ``overlay=True`` (the episode's time, the tilt in degrees and
+Theorem 1's V written on the frame), or ``views=("front", "side")`` (several views side by
+side, with ``width``, ``height``, ``overlay``). An unknown option or a bad value is a
+``ValueError``/``TypeError`` naming ``render_options.<option>``;
+``env.unwrapped.configure_renderer(**options)`` changes them later. Example::
+
+    gym.make("RMPBalance-v0", render_mode="rgb_array",
+             render_options={"width": 640, "height": 480, "camera": "front", "overlay": True})
+ ``env.unwrapped.config`` reports the complete
 configuration, read-only (``TypeError`` on an edit, which the env would not see;
 ``copy.deepcopy`` gives a plain copy). ``env.unwrapped.set_config(...)`` changes the task
 from the next reset (see :meth:`CoreBacked.set_config`), for curricula; it cannot change
@@ -171,7 +182,12 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, render_mode: str | None = None, **config: Any) -> None:
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        render_options: dict[str, Any] | None = None,
+        **config: Any,
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
@@ -180,7 +196,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}
         self.observation_space, self.action_space = spaces_for(self._config)  # type: ignore[assignment]
         self._core = _rmp_gym.BatchEnv(dumps(self._config), 1, random_seed(), "disabled", 1)
-        self._renderer = None
+        self._init_render_options(render_options)
 
     # -- who truncates ----------------------------------------------------------------
     # Made directly, the env truncates after `config["max_episode_steps"]` steps itself.
@@ -318,6 +334,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_options: dict[str, Any] | None = None,
         threads: int = 1,
         **config: Any,
     ) -> None:
@@ -341,7 +358,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._init_env_attrs(self.num_envs)
-        self._renderer = None
+        self._init_render_options(render_options)
 
     def _observation_box(self) -> Any:
         return self.single_observation_space
