@@ -17,6 +17,7 @@ nav:
   - Install: install.md
   - Environments: []  # filled by docs/hooks.py, one page per registered env id
   - Physics: physics.md
+  - Examples: examples.md
   - Errata: errata.md
   - Reliability: reliability.md
   - Python API: api.md
