@@ -178,3 +178,20 @@ def test_env_render_options_are_validated(options: object, error: type, field: s
     ):
         with pytest.raises(error, match=field.replace(".", r"\.")):
             make()
+
+
+def test_sb3_vec_env_render_options() -> None:
+    pytest.importorskip("stable_baselines3")
+    from rmp_gym.sb3 import RMPVecEnv
+
+    venv = RMPVecEnv(
+        2,
+        seed=0,
+        render_mode="rgb_array",
+        render_options={"width": 96, "height": 64, "overlay": True},
+    )
+    venv.reset()
+    assert [f.shape for f in venv.get_images()] == [(64, 96, 3)] * 2
+    assert "render_options" not in venv.config
+    with pytest.raises(ValueError, match=r"render_options\.camera"):
+        RMPVecEnv(2, render_options={"camera": "nope"})

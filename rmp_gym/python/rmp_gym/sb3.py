@@ -60,6 +60,8 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         ``reset()``, as SB3 defines it, with the same bounds.
     :param threads: worker threads of the Rust step (results do not depend on it).
     :param render_mode: ``None`` or ``"rgb_array"``.
+    :param render_options: frame options (``width``, ``height``, ``camera``, ``overlay``,
+        ``views``, ...), as :class:`rmp_gym.RMPBalanceEnv`'s; not part of ``config``.
     :param config: any ``EnvConfig`` field (see :class:`rmp_gym.RMPBalanceEnv`).
 
     ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
@@ -73,6 +75,7 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         seed: int | None = None,
         threads: int = 1,
         render_mode: str | None = None,
+        render_options: dict[str, Any] | None = None,
         **config: Any,
     ) -> None:
         num_envs = check_count(num_envs, "num_envs")
@@ -85,6 +88,7 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         self._core = _rmp_gym.BatchEnv(dumps(self._config), num_envs, base, "same_step", threads)
         self._actions: NDArray[np.float32] | None = None
         self._renderer: Any = None
+        self._init_render_options(render_options)
         self._init_env_attrs(num_envs)
         super().__init__(num_envs, obs_space, act_space)
         self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}  # type: ignore[dict-item]
