@@ -110,7 +110,7 @@ def main() -> None:
     x, y, _ = rollout(envs, expert_act, expert, steps, seed=0)
     loss = fit(net, x, y, args.epochs, seed=0)
     rate, n = success_rate(learner, seed=10_000)
-    print(f"BC: {len(x)} samples, loss {loss:.4f}, success rate {rate:.2f} over {n} episodes")
+    print(f"BC: {len(x)} samples, loss {loss:.2e}, success rate {rate:.2f} over {n} episodes")
 
     # DAgger: the learner acts, the expert labels what the learner sees.
     for k in range(1, args.dagger_iters + 1):
@@ -119,7 +119,7 @@ def main() -> None:
         loss = fit(net, x, y, args.epochs, seed=k)
         rate, n = success_rate(learner, seed=10_000)
         print(
-            f"DAgger {k}: {len(x)} samples, loss {loss:.4f}, "
+            f"DAgger {k}: {len(x)} samples, loss {loss:.2e}, "
             f"success rate {rate:.2f} over {n} episodes"
         )
     envs.close()
