@@ -508,8 +508,9 @@ def env_ids() -> list[str]:
 
 
 def env_defaults(env_id: str) -> dict[str, Any]:
-    """The env's default configuration from the core: the registered keyword arguments
-    merged into the core's defaults by ``rmp_gym.make_config``."""
+    """The env's default configuration from the core: its preset
+    (``rmp_gym.TASKS``, e.g. ``EnvConfig::swing_up`` for RMPSwingUp-v0) with the registered
+    keyword arguments merged in by ``rmp_gym.preset_config``."""
     import gymnasium as gym
 
     import rmp_gym
@@ -517,7 +518,7 @@ def env_defaults(env_id: str) -> dict[str, Any]:
     spec = gym.spec(env_id)
     base = rmp_gym.default_config()
     overrides = {k: v for k, v in spec.kwargs.items() if k in base}
-    return rmp_gym.make_config(**overrides)
+    return rmp_gym.preset_config(rmp_gym.TASKS.get(env_id, "balance"), **overrides)
 
 
 def env_page(env_id: str, src: RustSource | None = None) -> str:

@@ -65,6 +65,26 @@ def _set_like(default: Any, value: float, per_component: bool) -> Any:
     return value
 
 
+def _accepted_by_a_task(path: str, value: Any) -> None:
+    """``value`` at ``path`` is valid in the defaults of some registered task: a bound
+    that another field narrows (``start.max_tilt_deg`` ≤ 89 while ``terminate_on_fall``
+    holds) is reached where that field allows it (RMPSwingUp-v0: 180)."""
+    errors = []
+    for preset in dict.fromkeys(rmp_gym.TASKS.values()):
+        cfg = rmp_gym.preset_config(preset)
+        *head, last = path.split(".")
+        d = cfg
+        for part in head:
+            d = d[part]
+        d[last] = value
+        try:
+            rmp_gym.make_config(cfg)
+            return
+        except ValueError as e:
+            errors.append(str(e))
+    pytest.fail(f"{path} = {value!r} rejected by every task: {errors}")
+
+
 def _rejects(path: str, value: Any) -> str:
     with pytest.raises(ValueError) as err:
         rmp_gym.make_config(_with(path, value))
@@ -103,9 +123,9 @@ def test_bound_matches_the_validator(check: env_docs.Check) -> None:
         also_positive = any(c.path == check.path and c.kind == "positive" for c in CONFIG_CHECKS)
         if not any("params." in a for a in check.args):
             if not also_positive:
-                rmp_gym.make_config(_with(check.path, _set_like(default, cast(lo), per)))
+                _accepted_by_a_task(check.path, _set_like(default, cast(lo), per))
             if math.isfinite(hi):
-                rmp_gym.make_config(_with(check.path, _set_like(default, cast(hi), per)))
+                _accepted_by_a_task(check.path, _set_like(default, cast(hi), per))
     elif check.kind == "finite":
         assert check.path in _rejects(check.path, _set_like(default, math.nan, per))
     elif check.kind == "spd":
@@ -133,7 +153,8 @@ def test_page_has_every_field_with_its_default() -> None:
         row = next(line for line in page.splitlines() if line.startswith(f"| `{path}` |"))
         default = env_docs.format_value(env_docs._get(DEFAULTS, path))
         assert f"`{env_docs._cell(default)}`" in row, (path, row)
-    assert "| `start.max_tilt_deg` |" in page and "in [0, 89]" in page
+    assert "| `start.max_tilt_deg` |" in page and "in [0, 180]" in page
+    assert "at most 89 while terminate_on_fall holds" in page
     assert "N·s" in next(line for line in page.splitlines() if "`pushes.impulse`" in line)
 
 

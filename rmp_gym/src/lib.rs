@@ -27,6 +27,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(physics::defaults_json, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::preset_json, m)?)?;
     m.add_function(wrap_pyfunction!(physics::validate_params, m)?)?;
     m.add_function(wrap_pyfunction!(physics::validate_gains, m)?)?;
     m.add_function(wrap_pyfunction!(physics::validate_targets, m)?)?;

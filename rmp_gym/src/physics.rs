@@ -65,6 +65,12 @@ pub fn defaults_json() -> (String, String, String, String) {
     )
 }
 
+/// The configuration of a named task (`"balance"`, `"swing_up"`) as JSON.
+#[pyfunction]
+pub fn preset_json(name: &str) -> PyResult<String> {
+    Ok(guard(|| rmp_core::env::EnvConfig::preset(name))?.to_json())
+}
+
 /// Validate parameters given as JSON (missing keys take the paper's values); return
 /// the complete, validated set as JSON.
 #[pyfunction]

@@ -356,7 +356,7 @@ fn finish_advance(
         } else {
             m
         };
-        (limit_reason(&config.params, &slot.state), m)
+        (limit_reason(config, &slot.state), m)
     } else {
         (Termination::NonFinite, measures_of(&inertial_of(config, slot), &slot.state))
     };

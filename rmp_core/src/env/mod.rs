@@ -26,4 +26,5 @@ pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
 pub use reward::{Termination, is_success, reward, termination};
 pub use spec::{
     ActionLimits, DomainRandomization, EnvConfig, Pushes, RewardWeights, StartDistribution, SuccessCriteria,
+    TiltSampling,
 };

@@ -13,7 +13,8 @@ pub enum Termination {
     /// Still running (or truncated by the time limit).
     #[default]
     None = 0,
-    /// The leg fell: tilt ≥ 90°, the CoM reached the ground plane.
+    /// The leg fell: tilt ≥ 90°, the CoM reached the ground plane (only with
+    /// [`EnvConfig::terminate_on_fall`]).
     Fell = 1,
     /// `ρ` left `[ρ_min, ρ_max]`.
     LegLimit = 2,
@@ -37,16 +38,18 @@ impl Termination {
     }
 }
 
-/// Check the state against the episode-ending conditions, in order of precedence.
+/// Check the state against the episode-ending conditions of `config`, in order of
+/// precedence (the limits are the nominal `config.params`').
 #[inline]
-pub fn termination(params: &Params, x: &State) -> Termination {
-    if !x.is_finite() { Termination::NonFinite } else { limit_reason(params, x) }
+pub fn termination(config: &EnvConfig, x: &State) -> Termination {
+    if !x.is_finite() { Termination::NonFinite } else { limit_reason(config, x) }
 }
 
 /// [`termination`] for a state known to be finite.
 #[inline]
-pub(crate) fn limit_reason(params: &Params, x: &State) -> Termination {
-    if x.r_l[(2, 2)] >= 0.0 {
+pub(crate) fn limit_reason(config: &EnvConfig, x: &State) -> Termination {
+    let params: &Params = &config.params;
+    if config.terminate_on_fall && x.r_l[(2, 2)] >= 0.0 {
         // −e3ᵀ Γ_L ≤ 0 ⇔ tilt ≥ 90°
         Termination::Fell
     } else if x.rho < params.rho_min || x.rho > params.rho_max {
@@ -62,7 +65,7 @@ pub(crate) fn limit_reason(params: &Params, x: &State) -> Termination {
 
 /// The reward `r = 1 − Σ_k w_k c_k ∈ [0, 1]` with costs `c_k ∈ [0, 1]`:
 ///
-/// * tilt `c = min(1, Φ / 90°)`,
+/// * tilt `c = min(1, Φ / tilt_scale_deg)` (90° by default: the fall),
 /// * leg length `c = min(1, ((ρ − ρ_e)/rho_scale)²)`,
 /// * proof masses `c = min(1, ‖s − s_e‖² / s_scale²)`,
 /// * motion `c = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)`,
@@ -82,7 +85,7 @@ pub fn reward(config: &EnvConfig, x: &State, action: &[f32; 7]) -> f64 {
 pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32; 7]) -> f64 {
     let w = &config.reward;
     let t = &config.targets;
-    let tilt = (tilt / std::f64::consts::FRAC_PI_2).min(1.0);
+    let tilt = (tilt / w.tilt_scale_deg.to_radians()).min(1.0);
     let dr = (x.rho - t.rho_e) / w.rho_scale;
     let ds = (x.s - t.s_e).norm_squared() / (w.s_scale * w.s_scale);
     let motion = (x.rho_dot / 0.5).powi(2)

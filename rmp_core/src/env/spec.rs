@@ -32,13 +32,29 @@ impl Default for ActionLimits {
     }
 }
 
+/// How the start tilt `Φ ∈ [0, max_tilt_deg]` is drawn (about a uniformly random
+/// horizontal axis, either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TiltSampling {
+    /// `Φ` uniform in `[0, max_tilt_deg]` (the default: every tilt equally often).
+    #[default]
+    Angle,
+    /// The leg axis uniform over its attitudes on the spherical cap `Φ ≤ max_tilt_deg`
+    /// (`cos Φ` uniform in `[cos max_tilt_deg, 1]`): with 180°, the whole sphere.
+    Sphere,
+}
+
 /// How episodes start.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StartDistribution {
-    /// Largest tilt from upright (degrees); the tilt is uniform in `[0, max_tilt_deg]`
-    /// about a uniformly random horizontal axis (the paper starts at 48.6°).
+    /// Largest tilt from upright (degrees), about a uniformly random horizontal axis
+    /// (the paper starts at 48.6°); at most 89 while `terminate_on_fall` holds (a start
+    /// at 90° or more has already fallen), up to 180 (hanging) otherwise.
     pub max_tilt_deg: f64,
+    /// How the tilt is drawn in `[0, max_tilt_deg]`.
+    pub tilt_sampling: TiltSampling,
     /// Uniformly random heading (rotation about gravity) of the leg; ignored by the
     /// two-DOF ankle, whose mount fixes the heading.
     pub random_heading: bool,
@@ -64,6 +80,7 @@ impl Default for StartDistribution {
     fn default() -> Self {
         Self {
             max_tilt_deg: 50.0,
+            tilt_sampling: TiltSampling::Angle,
             random_heading: true,
             random_pma_attitude: true,
             rho_spread: 0.05,
@@ -101,7 +118,7 @@ pub struct Pushes {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RewardWeights {
-    /// Weight of the tilt term `min(1, Φ / 90°)`.
+    /// Weight of the tilt term `min(1, Φ / tilt_scale_deg)`.
     pub tilt: f64,
     /// Weight of the leg-length term `min(1, ((ρ − ρ_e) / rho_scale)²)`.
     pub rho: f64,
@@ -115,11 +132,23 @@ pub struct RewardWeights {
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
     pub s_scale: f64,
+    /// Tilt at which the tilt term reaches its full cost (degrees): 90, the fall, by
+    /// default; 180 makes the cost fall all the way from hanging to upright.
+    pub tilt_scale_deg: f64,
 }
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        Self { tilt: 0.5, rho: 0.1, s: 0.1, velocity: 0.15, effort: 0.15, rho_scale: 0.05, s_scale: 0.03 }
+        Self {
+            tilt: 0.5,
+            rho: 0.1,
+            s: 0.1,
+            velocity: 0.15,
+            effort: 0.15,
+            rho_scale: 0.05,
+            s_scale: 0.03,
+            tilt_scale_deg: 90.0,
+        }
     }
 }
 
@@ -161,6 +190,10 @@ pub struct EnvConfig {
     pub substeps: u32,
     /// Episode length in control steps before truncation: 1000 (20 s).
     pub max_episode_steps: u32,
+    /// End the episode when the leg falls (tilt ≥ 90°, `info["reason"] == "fell"`): the
+    /// CoM reaches the ground plane. Without it the RMP is the paper's 3D multibody
+    /// pendulum, with no ground plane, free to hang (`RMPSwingUp-v0`).
+    pub terminate_on_fall: bool,
     /// Actuator limits.
     pub action: ActionLimits,
     /// Start distribution.
@@ -190,6 +223,7 @@ impl Default for EnvConfig {
             dt: 0.02,
             substeps: 2,
             max_episode_steps: 1000,
+            terminate_on_fall: true,
             action: ActionLimits::default(),
             start: StartDistribution::default(),
             randomization: DomainRandomization::default(),
@@ -198,6 +232,74 @@ impl Default for EnvConfig {
             reward: RewardWeights::default(),
             success: SuccessCriteria::default(),
             gains: Gains::default(),
+        }
+    }
+}
+
+impl EnvConfig {
+    /// The names of the presets [`EnvConfig::preset`] knows: one per registered task.
+    pub const PRESETS: [&'static str; 2] = ["balance", "swing_up"];
+
+    /// A named task: `"balance"` ([`EnvConfig::default`], `RMPBalance-v0`) or
+    /// `"swing_up"` ([`EnvConfig::swing_up`], `RMPSwingUp-v0`).
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::EnvConfig;
+    /// assert_eq!(EnvConfig::preset("balance").unwrap(), EnvConfig::default());
+    /// assert!(EnvConfig::preset("cartwheel").unwrap_err().to_string().contains("preset"));
+    /// ```
+    pub fn preset(name: &str) -> Result<Self> {
+        match name {
+            "balance" => Ok(Self::default()),
+            "swing_up" => Ok(Self::swing_up()),
+            _ => Err(RmpError::Invalid {
+                field: "preset".into(),
+                why: format!("{name:?} is not one of {:?}", Self::PRESETS),
+            }),
+        }
+    }
+
+    /// `RMPSwingUp-v0`, the almost-global task: the default task (`RMPBalance-v0`) with
+    /// these changes, each chosen by measurement (README, "RMPSwingUp-v0";
+    /// `training/swingup_sweep.py`):
+    ///
+    /// * no ground plane, so no fall (`terminate_on_fall = false`): the paper's 3D
+    ///   multibody pendulum, free to hang; the limits on `ρ`, `s` and the rates stay;
+    /// * the leg axis uniform over the whole sphere, hanging included
+    ///   (`max_tilt_deg = 180`, [`TiltSampling::Sphere`]); the other start draws as the
+    ///   default's;
+    /// * a leg force that can pull as well as push, `f_L ∈ [−55, 55] N` (`a0 = 0` is
+    ///   0 N): hanging, Theorem 1's eq. (28) commands `f_L ≈ −m g` (tension);
+    /// * a stiffer, critically damped leg-length loop, `k = 400 N/m`, `γ = 67 N·s/m`
+    ///   (the paper's 0.91 N/m lets the swing's centrifugal load stretch the leg past
+    ///   `ρ_max`). Since `V` never increases along the unsaturated closed loop (39),
+    ///   `½ k (ρ − ρ_e)² ≤ V(0)`: with the largest start value `V(0) < 7.2` (hanging,
+    ///   `Φ ≤ 2 (a2 + a3) = 6.6`) this keeps `|ρ − ρ_e| < 0.19 m`, inside the leg's
+    ///   limits `[0.15, 0.65]` around `ρ_e = 0.35`;
+    /// * 40 s episodes (2000 steps), for the slow escapes from near the closed loop's
+    ///   saddles (hanging);
+    /// * a tilt cost that keeps falling all the way from hanging (`tilt_scale_deg = 180`).
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::{EnvConfig, TiltSampling};
+    /// let c = EnvConfig::swing_up();
+    /// assert!(c.validate().is_ok());
+    /// assert!(!c.terminate_on_fall && c.start.max_tilt_deg == 180.0);
+    /// assert_eq!(c.start.tilt_sampling, TiltSampling::Sphere);
+    /// assert_eq!(c.success, EnvConfig::default().success); // the same success test
+    /// ```
+    pub fn swing_up() -> Self {
+        let d = Self::default();
+        Self {
+            terminate_on_fall: false,
+            max_episode_steps: 2000,
+            start: StartDistribution { max_tilt_deg: 180.0, tilt_sampling: TiltSampling::Sphere, ..d.start },
+            action: ActionLimits { f_l: [-55.0, 55.0], ..d.action },
+            gains: Gains { k: 400.0, gamma: 67.0, ..d.gains },
+            reward: RewardWeights { tilt_scale_deg: 180.0, ..d.reward },
+            ..d
         }
     }
 }
@@ -244,7 +346,13 @@ impl EnvConfig {
             error::positive(&format!("action.u_s[{i}]"), self.action.u_s[i])?;
         }
         let st = &self.start;
-        error::in_range("start.max_tilt_deg", st.max_tilt_deg, 0.0, 89.0)?;
+        error::in_range("start.max_tilt_deg", st.max_tilt_deg, 0.0, 180.0)?;
+        if self.terminate_on_fall && st.max_tilt_deg > 89.0 {
+            return Err(RmpError::Invalid {
+                field: "start.max_tilt_deg".into(),
+                why: "at most 89 while terminate_on_fall holds (a start at 90° or more has fallen)".into(),
+            });
+        }
         nonneg("start.rho_spread", st.rho_spread)?;
         nonneg("start.s_spread", st.s_spread)?;
         // A start rate past the observation bound would end the episode at its first
@@ -297,6 +405,7 @@ impl EnvConfig {
         }
         error::positive("reward.rho_scale", r.rho_scale)?;
         error::positive("reward.s_scale", r.s_scale)?;
+        error::in_range("reward.tilt_scale_deg", r.tilt_scale_deg, 1.0, 180.0)?;
         error::positive("success.tilt_deg", self.success.tilt_deg)?;
         error::positive("success.omega_l", self.success.omega_l)?;
         error::positive("success.rho_error", self.success.rho_error)?;

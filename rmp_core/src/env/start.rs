@@ -2,7 +2,7 @@
 //! randomisation), and the pushes during it. Every draw comes from the env's own
 //! generator, in a fixed order, so that a seed fixes the episode.
 
-use crate::env::EnvConfig;
+use crate::env::{EnvConfig, TiltSampling};
 use crate::lanes::Real;
 use crate::math::axis_angle;
 use crate::model::{Inertial, Model, Params, State, cardan_attitude, cardan_rate_correction, solve_spd3};
@@ -88,13 +88,23 @@ pub(crate) fn scaled_inertial<T: Real>(nominal: &Params, scales: &[&[f64; 4]]) -
     }
 }
 
-/// A start state from [`crate::env::StartDistribution`]: tilt uniform in
-/// `[0, max_tilt_deg]` about a uniform horizontal axis, heading uniform, PMA attitude
-/// uniform on SO(3), and bounded uniform offsets and rates.
+/// A start state from [`crate::env::StartDistribution`]: tilt in `[0, max_tilt_deg]`
+/// (uniform, or uniform over the leg axis's spherical cap, per [`TiltSampling`]) about a
+/// uniform horizontal axis, heading uniform, PMA attitude uniform on SO(3), and bounded
+/// uniform offsets and rates.
 pub fn sample_start(config: &EnvConfig, rng: &mut ChaCha8Rng) -> State {
     let st = &config.start;
     let t = &config.targets;
-    let tilt = rng.random_range(0.0..=st.max_tilt_deg.to_radians());
+    let max_tilt = st.max_tilt_deg.to_radians();
+    let tilt = match st.tilt_sampling {
+        TiltSampling::Angle => rng.random_range(0.0..=max_tilt),
+        // Archimedes: the area of the cap Φ ≤ θ is 2π (1 − cos θ), so a uniform leg axis
+        // on the cap has 1 − cos Φ uniform in [0, 1 − cos max_tilt].
+        TiltSampling::Sphere => {
+            let u: f64 = rng.random_range(0.0..=1.0);
+            (1.0 - u * (1.0 - max_tilt.cos())).clamp(-1.0, 1.0).acos()
+        }
+    };
     let azimuth = rng.random_range(0.0..TAU);
     let heading = if st.random_heading { rng.random_range(0.0..TAU) } else { 0.0 };
     let r_pl = if st.random_pma_attitude { random_rotation(rng) } else { Matrix3::identity() };

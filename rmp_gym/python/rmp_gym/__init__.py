@@ -1,23 +1,34 @@
 """rmp-gym: the Reaction Mass Pendulum as a Gymnasium and stable-baselines3 environment.
 
-Importing the package registers ``RMPBalance-v0``::
+Importing the package registers ``RMPBalance-v0`` and ``RMPSwingUp-v0``::
 
     import gymnasium as gym
     env = gym.make("rmp_gym:RMPBalance-v0")
     venv = gym.make_vec("rmp_gym:RMPBalance-v0", num_envs=64)
+    swing = gym.make("rmp_gym:RMPSwingUp-v0")  # from any attitude, no ground plane
 """
 
 from gymnasium.envs.registration import register, registry
 
 from rmp_gym import physics
 from rmp_gym._rmp_gym import __version__
-from rmp_gym.config import default_config, make_config, make_gains, make_params, make_targets
-from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv
+from rmp_gym.config import (
+    default_config,
+    make_config,
+    make_gains,
+    make_params,
+    make_targets,
+    preset_config,
+)
+from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPSwingUpVectorEnv
 from rmp_gym.experts import Theorem1Policy
 
 __all__ = [
+    "TASKS",
     "RMPBalanceEnv",
     "RMPBalanceVectorEnv",
+    "RMPSwingUpEnv",
+    "RMPSwingUpVectorEnv",
     "Theorem1Policy",
     "__version__",
     "default_config",
@@ -26,9 +37,15 @@ __all__ = [
     "make_params",
     "make_targets",
     "physics",
+    "preset_config",
 ]
 
 ENV_ID = "RMPBalance-v0"
+SWINGUP_ID = "RMPSwingUp-v0"
+
+#: Each registered env id and the core's preset of its configuration
+#: (``rmp_gym.preset_config(TASKS[env_id])``).
+TASKS = {ENV_ID: "balance", SWINGUP_ID: "swing_up"}
 
 if ENV_ID not in registry:
     register(
@@ -36,4 +53,12 @@ if ENV_ID not in registry:
         entry_point="rmp_gym.envs:RMPBalanceEnv",
         vector_entry_point="rmp_gym.envs:RMPBalanceVectorEnv",
         max_episode_steps=1000,
+    )
+
+if SWINGUP_ID not in registry:
+    register(
+        id=SWINGUP_ID,
+        entry_point="rmp_gym.envs:RMPSwingUpEnv",
+        vector_entry_point="rmp_gym.envs:RMPSwingUpVectorEnv",
+        max_episode_steps=preset_config(TASKS[SWINGUP_ID])["max_episode_steps"],
     )

@@ -35,6 +35,7 @@ __all__ = [
     "observation_bounds",
     "paper_initial_state",
     "power",
+    "preset_json",
     "project_onto_joint",
     "step",
     "theorem1",
@@ -151,6 +152,9 @@ class BatchEnv:
 
 def defaults_json() -> tuple[str, str, str, str]:
     """The paper's parameters, gains, targets and the default task, as JSON."""
+
+def preset_json(name: str) -> str:
+    """The configuration of a named task (``"balance"``, ``"swing_up"``) as JSON."""
 
 def validate_params(params_json: str | None = None) -> str:
     """Validate parameters (missing keys: the paper's); the complete set as JSON."""

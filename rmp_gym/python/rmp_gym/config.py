@@ -131,6 +131,19 @@ def default_config() -> dict[str, Any]:
     return copy.deepcopy(_CONFIG)
 
 
+def preset_config(
+    name: str, config: dict[str, Any] | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """The complete, validated configuration of a named task of the core
+    (``EnvConfig::preset``: ``"balance"``, RMPBalance-v0's defaults, or ``"swing_up"``,
+    RMPSwingUp-v0's), with ``config`` and keyword overrides merged in as by
+    :func:`make_config`. ``ValueError`` naming ``preset`` for an unknown name."""
+    if not isinstance(name, str):
+        raise TypeError(f"preset: expected a str, got {type(name).__name__} {name!r}")
+    base = json.loads(_rmp_gym.preset_json(name))
+    return make_config(_merge(base, {} if config is None else config), **overrides)
+
+
 def make_config(config: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
     """The complete, validated configuration: defaults, then ``config``, then keyword
     overrides, merged key by key (nested dicts too)."""
