@@ -32,15 +32,20 @@ def test_benchmark_end_to_end_is_reproducible(tmp_path):
     rows_a = benchmark.main([*args, "--out", str(tmp_path / "a")])
     rows_b = benchmark.main([*args, "--out", str(tmp_path / "b"), "--no-plots"])
     assert rows_a == rows_b, "same seeds must give the same table"
-    assert {r["condition"] for r in rows_a} == set(benchmark.CONDITIONS)
+    both = set(benchmark.CONDITIONS) | set(benchmark.SWINGUP_CONDITIONS)
+    assert {r["condition"] for r in rows_a} == both
     for name in ("benchmark.md", "benchmark.csv", "episodes.csv", "time_plots.png", "envelope.png"):
         assert (tmp_path / "a" / name).stat().st_size > 0, name
     with open(tmp_path / "a" / "episodes.csv") as f:
         eps = list(csv.DictReader(f))
-    policies = {r["policy"] for r in rows_a}
+    policies = {r["policy"] for r in rows_a if r["condition"] in benchmark.CONDITIONS}
+    swing = {r["policy"] for r in rows_a if r["condition"] in benchmark.SWINGUP_CONDITIONS}
     assert {"theorem1_paper", "zero"} <= policies
+    assert {"theorem1_swingup", "zero"} <= swing
     # 3 episodes per randomised condition, 1 from the paper's start, for every policy
-    assert len(eps) == len(policies) * (3 * (len(benchmark.CONDITIONS) - 1) + 1)
+    assert len(eps) == len(policies) * (3 * (len(benchmark.CONDITIONS) - 1) + 1) + len(
+        swing
+    ) * 3 * len(benchmark.SWINGUP_CONDITIONS)
     md = (tmp_path / "a" / "benchmark.md").read_text()
     assert "| condition | policy |" in md and "nominal" in md
 
@@ -51,6 +56,19 @@ def test_zero_action_falls_and_expert_balances():
     expert, _ = run_episodes(benchmark.Theorem1Policy, {}, 8, 0, False)
     assert expert.success.all() and not expert.ended.any()
     assert np.all(expert.settle_s < 20.0)
+
+
+def test_swingup_rows_use_the_swingup_task():
+    _, overrides, paper = benchmark.condition("swingup_pushes")
+    assert not paper and overrides["start"]["max_tilt_deg"] == 180.0
+    assert overrides["pushes"]["probability"] == 0.01
+    pushed, _ = run_episodes(benchmark.Theorem1Policy, overrides, 8, 0, False)
+    assert not pushed.ended.any()  # pushed about, never past a limit, never "fell"
+    nominal = benchmark.condition("swingup_nominal")[1]
+    expert, _ = run_episodes(benchmark.Theorem1Policy, nominal, 8, 0, False)
+    assert expert.success.all()
+    zero, _ = run_episodes(ZeroPolicy(), nominal, 8, 0, False)
+    assert not zero.success.any()
 
 
 def test_wilson_interval():

@@ -3,6 +3,12 @@
     python -m training.benchmark                       # shipped PPO vs Theorem 1, all conditions
     python -m training.benchmark --episodes 20 --out results/quick
     python -m training.benchmark --model my_ppo.zip --vecnormalize my_vecnorm.pkl
+    python -m training.benchmark --conditions swingup_nominal swingup_pushes  # RMPSwingUp-v0
+
+The ``swingup_*`` conditions run RMPSwingUp-v0 (its preset, with the condition's
+overrides) with its own policies: its PPO policy (``--swingup-model``; by default the
+shipped ``training/policies/ppo_rmpswingup.zip``), ``theorem1_swingup`` (Theorem 1 with the
+task's default gains) and ``zero``.
 
 Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
 condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
@@ -25,10 +31,24 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, _rmp_gym, make_config, physics
+from rmp_gym import (
+    RMPBalanceVectorEnv,
+    Theorem1Policy,
+    _rmp_gym,
+    make_config,
+    physics,
+    preset_config,
+)
 from rmp_gym.config import dumps
-from training.common import ROOT, SHIPPED_MODEL, SHIPPED_VECNORM, LearnedPolicy
-from training.conditions import CONDITIONS, push_envelope_condition
+from training.common import (
+    ROOT,
+    SHIPPED_MODEL,
+    SHIPPED_SWINGUP_MODEL,
+    SHIPPED_SWINGUP_VECNORM,
+    SHIPPED_VECNORM,
+    LearnedPolicy,
+)
+from training.conditions import CONDITIONS, SWINGUP_CONDITIONS, push_envelope_condition
 
 TUNED_GAINS = ROOT / "configs" / "theorem1_tuned.yml"
 SETTLE_DEG = 5.0  # settled: tilt below this and staying there to the end
@@ -62,6 +82,30 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
         policies["theorem1_tuned"] = lambda env: Theorem1Policy(env, gains=tuned)
     policies["zero"] = ZeroPolicy()
     return policies
+
+
+def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
+    """RMPSwingUp-v0's policies: its PPO policy (if there is one), Theorem 1 with the
+    task's gains, and the zero action."""
+    policies: dict[str, Any] = {}
+    model = Path(args.swingup_model) if args.swingup_model else SHIPPED_SWINGUP_MODEL
+    if model.exists():
+        vn = args.swingup_vecnormalize if args.swingup_model else SHIPPED_SWINGUP_VECNORM
+        policies["ppo_swingup"] = LearnedPolicy(model, vn)
+    else:
+        print(f"note: no swing-up PPO model at {model}; benchmarking the controllers only")
+    policies["theorem1_swingup"] = Theorem1Policy
+    policies["zero"] = ZeroPolicy()
+    return policies
+
+
+def condition(name: str) -> tuple[str, dict[str, Any], bool]:
+    """A condition of either task: (description, the complete overrides, paper start?);
+    a swing-up condition's overrides are RMPSwingUp-v0's preset with its own merged in."""
+    if name in SWINGUP_CONDITIONS:
+        desc, overrides, paper = SWINGUP_CONDITIONS[name]
+        return desc, preset_config("swing_up", overrides), paper
+    return CONDITIONS[name]
 
 
 def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
@@ -297,9 +341,16 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--episodes", type=int, default=200, help="episodes per policy and condition")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--conditions", nargs="*", default=list(CONDITIONS))
+    p.add_argument(
+        "--conditions",
+        nargs="*",
+        default=[*CONDITIONS, *SWINGUP_CONDITIONS],
+        choices=[*CONDITIONS, *SWINGUP_CONDITIONS],
+    )
     p.add_argument("--model", default=None, help="an SB3 PPO .zip (default: the shipped one)")
     p.add_argument("--vecnormalize", default=None, help="its VecNormalize .pkl, if any")
+    p.add_argument("--swingup-model", default=None, help="an RMPSwingUp-v0 PPO .zip")
+    p.add_argument("--swingup-vecnormalize", default=None, help="its VecNormalize .pkl")
     p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
     p.add_argument("--envelope-episodes", type=int, default=None)
     p.add_argument("--threads", type=int, default=2)
@@ -309,17 +360,24 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     policies = make_policies(args)
+    swingup_policies = (
+        make_swingup_policies(args) if set(args.conditions) & set(SWINGUP_CONDITIONS) else {}
+    )
+
+    def policies_for(cond: str) -> dict[str, Any]:
+        return swingup_policies if cond in SWINGUP_CONDITIONS else policies
+
     env_eps = args.envelope_episodes or max(1, args.episodes // 2)
-    total = sum(1 if CONDITIONS[c][2] else args.episodes for c in args.conditions) * len(
-        policies
+    total = sum(
+        (1 if condition(c)[2] else args.episodes) * len(policies_for(c)) for c in args.conditions
     ) + len(args.envelope) * env_eps * len(policies)
     rows, ep_rows, env_rows = [], [], []
     t0 = time.perf_counter()
     with tqdm(total=total, unit="ep", desc="benchmark") as bar:
         for cond in args.conditions:
-            _, overrides, paper = CONDITIONS[cond]
+            _, overrides, paper = condition(cond)
             n = 1 if paper else args.episodes
-            for name, pol in policies.items():
+            for name, pol in policies_for(cond).items():
                 ep, _ = run_episodes(pol, overrides, n, args.seed, paper, args.threads, bar)
                 rows.append(summarize(name, cond, ep))
                 for i in range(n):
@@ -355,17 +413,19 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                 env_rows.append(r)
     wall = time.perf_counter() - t0
     table = markdown(rows)
-    notes = "".join(f"- **{c}**: {CONDITIONS[c][0]}\n" for c in args.conditions)
+    notes = "".join(f"- **{c}**: {condition(c)[0]}\n" for c in args.conditions)
     succ = make_config()["success"]
     (out / "benchmark.md").write_text(
         f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
         f"paper_start is one deterministic episode):\n{notes}\nSuccess: at the end of the "
         f"episode, tilt ≤ {succ['tilt_deg']}°, ‖Ω_L‖ ≤ {succ['omega_l']} rad/s and "
         f"|ρ − ρ_e| ≤ {succ['rho_error']} m; "
-        f"falls: terminated by tilt ≥ 90°; limits: terminated by the leg-length, proof-mass or "
-        f"rate limits; settle: tilt below {SETTLE_DEG}° for good (episodes that did not "
-        f"terminate); effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt (N², N²m², N²: distance from "
-        f"hovering); chatter: mean ‖a_k − a_{{k−1}}‖² per step of the clipped action.\n"
+        f"falls: terminated by tilt ≥ 90° (never in RMPSwingUp-v0, which has no fall; "
+        f"its episodes are {preset_config('swing_up')['max_episode_steps']} steps); "
+        f"limits: terminated by the leg-length, proof-mass or rate limits; settle: tilt "
+        f"below {SETTLE_DEG}° for good (episodes that did not terminate); "
+        f"effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt (N², N²m², N²: distance from hovering); "
+        f"chatter: mean ‖a_k − a_{{k−1}}‖² per step of the clipped action.\n"
         f"\nBalance envelope ({env_eps} episodes per point):\n\n{markdown(env_rows)}"
     )
     with open(out / "benchmark.csv", "w", newline="") as f:

@@ -13,6 +13,9 @@ ROOT = Path(__file__).resolve().parent
 DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
 SHIPPED_MODEL = ROOT / "policies" / "ppo_rmpbalance.zip"
 SHIPPED_VECNORM = ROOT / "policies" / "ppo_rmpbalance_vecnormalize.pkl"
+# RMPSwingUp-v0's PPO policy (python -m training.train --env RMPSwingUp-v0; README).
+SHIPPED_SWINGUP_MODEL = ROOT / "policies" / "ppo_rmpswingup.zip"
+SHIPPED_SWINGUP_VECNORM = ROOT / "policies" / "ppo_rmpswingup_vecnormalize.pkl"
 
 
 def load_config(path: str | Path, env_id: str) -> dict[str, Any]:

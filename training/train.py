@@ -1,6 +1,7 @@
-"""Train PPO on RMPBalance-v0 from a config file keyed by env id.
+"""Train PPO on RMPBalance-v0 (or RMPSwingUp-v0) from a config file keyed by env id.
 
     python -m training.train --config training/configs/ppo.yml --seed 0
+    python -m training.train --env RMPSwingUp-v0 --seed 0 --torch-threads 2
     python -m training.train --seed 0 --ship   # also copy the result to training/policies
 
 A run directory (``runs/<env>_<seed>_<time>``) records the config, the package version,
@@ -34,8 +35,12 @@ from training.common import (
 )
 
 
-def make_venv(cfg: dict, n_envs: int, seed: int, training: bool) -> VecNormalize:
-    venv = VecMonitor(RMPVecEnv(num_envs=n_envs, seed=seed, **cfg.get("env_kwargs", {})))
+def make_venv(
+    cfg: dict, n_envs: int, seed: int, training: bool, env_id: str = rmp_gym.ENV_ID
+) -> VecNormalize:
+    # The env id's task (its core preset), with the config file's env_kwargs merged in.
+    task = rmp_gym.preset_config(rmp_gym.TASKS[env_id], cfg.get("env_kwargs", {}))
+    venv = VecMonitor(RMPVecEnv(num_envs=n_envs, seed=seed, **task))
     norm = cfg.get("normalize") or {}
     return VecNormalize(
         venv,
@@ -48,6 +53,8 @@ def make_venv(cfg: dict, n_envs: int, seed: int, training: bool) -> VecNormalize
 
 
 def train(args: argparse.Namespace) -> Path:
+    if args.ship and args.env != rmp_gym.ENV_ID:
+        raise SystemExit(f"--ship: the shipped policy is {rmp_gym.ENV_ID}'s; copy {args.env}'s")
     cfg = load_config(args.config, args.env)
     if args.timesteps is not None:
         cfg["n_timesteps"] = args.timesteps
@@ -67,8 +74,8 @@ def train(args: argparse.Namespace) -> Path:
     }
     (run_dir / "config.yml").write_text(yaml.safe_dump(meta, sort_keys=False))
 
-    venv = make_venv(cfg, cfg["n_envs"], args.seed, training=True)
-    eval_env = make_venv(cfg, 8, args.seed + 10_000, training=False)
+    venv = make_venv(cfg, cfg["n_envs"], args.seed, training=True, env_id=args.env)
+    eval_env = make_venv(cfg, 8, args.seed + 10_000, training=False, env_id=args.env)
     hp = dict(cfg["hyperparams"])
     hp["policy_kwargs"] = policy_kwargs(hp.get("policy_kwargs", {}))
     model = PPO(
