@@ -262,7 +262,7 @@ impl EnvConfig {
 
     /// `RMPSwingUp-v0`, the almost-global task: the default task (`RMPBalance-v0`) with
     /// these changes, each chosen by measurement (README, "RMPSwingUp-v0";
-    /// `training/swingup_sweep.py`):
+    /// `python -m training.swingup`):
     ///
     /// * no ground plane, so no fall (`terminate_on_fall = false`): the paper's 3D
     ///   multibody pendulum, free to hang; the limits on `ρ`, `s` and the rates stay;
@@ -278,7 +278,7 @@ impl EnvConfig {
     ///   `Φ ≤ 2 (a2 + a3) = 6.6`) this keeps `|ρ − ρ_e| < 0.19 m`, inside the leg's
     ///   limits `[0.15, 0.65]` around `ρ_e = 0.35`;
     /// * 40 s episodes (2000 steps), for the slow escapes from near the closed loop's
-    ///   saddles (hanging);
+    ///   saddles: from rest 10⁻⁶ ° off a hanging one, balanced within 31.6 s;
     /// * a tilt cost that keeps falling all the way from hanging (`tilt_scale_deg = 180`).
     ///
     /// # Example

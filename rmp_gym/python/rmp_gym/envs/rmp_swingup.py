@@ -73,15 +73,21 @@ directly). ``info["is_success"]``: RMPBalance-v0's criterion (tilt ≤ 2°,
 
 ## Why these defaults
 
-Measured with ``python -m training.swingup_sweep`` (README, "RMPSwingUp-v0"):
+Measured with ``python -m training.swingup`` (README, "RMPSwingUp-v0"): Theorem 1
+balances 100 % of 4500 held-out starts (Wilson 95 % [99.9, 100]), 1459 of 9000 basin
+starts past 150° included, and never saturates.
 
 * The paper's leg stiffness ``k = 0.91 N/m`` lets the swing's centrifugal load stretch
-  the leg past ``ρ_max``; the preset's ``k = 400 N/m``, ``γ = 67 N·s/m`` (critically
-  damped) keep it. Since Theorem 1's ``V`` never increases (39), ``½ k (ρ − ρ_e)² ≤ V(0)``,
-  and ``V(0) < 7.2`` for every start here, so ``|ρ − ρ_e| < 0.19 m`` unsaturated.
+  the leg past ``ρ_max`` (42 % success); the preset's ``k = 400 N/m``, ``γ = 67 N·s/m``
+  (critically damped) keep it. Since Theorem 1's ``V`` never increases (39),
+  ``½ k (ρ − ρ_e)² ≤ V(0)``, and ``V(0) < 7.2`` for every start here, so
+  ``|ρ − ρ_e| < 0.19 m`` unsaturated.
 * ``f_L ∈ [−55, 55] N``: the law needs about ``−m g`` (−27.5 N) hanging, plus the
-  stiffer leg loop's share.
-* 2000 steps: the slowest starts, near the hanging saddles, take longest.
+  stiffer leg loop's share; RMPBalance-v0's push-only [0, 55] N loses most starts past
+  90°. ``τ_max = 15 N·m`` (RMPBalance-v0's) clears the ``m g ρ_e = 9.6 N·m`` the ankle
+  carries at 90°; at 7.5 N·m the basin shrinks to the starts below about 50°.
+* 2000 steps: the slowest starts are those near the closed loop's saddles; from rest
+  10⁻⁶ ° off a hanging one the leg is balanced within 31.6 s.
 
 ## Models
 
