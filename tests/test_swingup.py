@@ -137,6 +137,19 @@ def test_starts_cover_the_sphere_on_heldout_seeds() -> None:
     assert np.abs(x[:, 26:29] - np.asarray(t["s_e"])).max() <= st["s_spread"]
 
 
+def test_the_lyapunov_bound_keeps_the_leg_within_its_limits() -> None:
+    # The preset's k is chosen so that ½ k (ρ − ρ_e)² ≤ V(0) < 7.2 keeps ρ in its limits
+    # along the unsaturated closed loop (V never increases, eq. 39).
+    cfg = preset_config("swing_up")
+    venv = RMPSwingUpVectorEnv(num_envs=50_000)
+    _, info = venv.reset(seed=HELDOUT + 400_000)
+    v0 = info["lyapunov"].max()
+    assert 6.6 < v0 < 7.2  # hanging starts: Φ up to 2 (a2 + a3) = 6.6
+    p, t = cfg["params"], cfg["targets"]
+    room = min(t["rho_e"] - p["rho_min"], p["rho_max"] - t["rho_e"])
+    assert math.sqrt(2 * 7.2 / cfg["gains"]["k"]) < room
+
+
 def test_the_hanging_pole_is_a_valid_start() -> None:
     env = RMPSwingUpEnv()
     _, info = env.reset(seed=0, options={"state": _at_rest(_hanging())})

@@ -102,7 +102,9 @@ target).
 ## Arguments
 
 Every keyword of RMPBalance-v0 (any field of the Rust ``EnvConfig``, nested dicts merged
-into this task's defaults) and ``render_mode="rgb_array"``.
+into this task's defaults) and ``render_mode="rgb_array"``. The picture is RMPBalance-v0's:
+its ground plane stays as a backdrop, the RMP is drawn over it when it hangs below the
+ankle, and the tilt bar stops at 90°.
 
 ## Vectorized environment
 
