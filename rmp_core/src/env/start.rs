@@ -170,6 +170,42 @@ mod tests {
     use crate::lanes::Lanes;
 
     #[test]
+    fn sphere_starts_are_uniform_over_the_leg_axis() {
+        // Archimedes: on the unit sphere, cos Φ of a uniform axis is uniform in [−1, 1],
+        // so its mean is 0 and its mean square 1/3 (each within 4 standard errors).
+        let config = EnvConfig::swing_up();
+        let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+        let n = 40_000;
+        let (mut m1, mut m2, mut past_150) = (0.0, 0.0, 0);
+        for _ in 0..n {
+            let x = sample_start(&config, &mut rng);
+            let c = -x.r_l[(2, 2)]; // cos Φ = −e3ᵀ R_L e3
+            m1 += c / n as f64;
+            m2 += c * c / n as f64;
+            past_150 += usize::from(x.tilt().to_degrees() > 150.0);
+        }
+        let se = |var: f64| 4.0 * (var / n as f64).sqrt();
+        assert!(m1.abs() < se(1.0 / 3.0), "mean cos Φ {m1}");
+        assert!((m2 - 1.0 / 3.0).abs() < se(4.0 / 45.0), "mean cos² Φ {m2}");
+        // The cap past 150° holds (1 − cos 30°)/2 = 6.7 % of the sphere.
+        let frac = past_150 as f64 / n as f64;
+        assert!((frac - 0.0670).abs() < 0.005, "{frac}");
+    }
+
+    #[test]
+    fn the_fall_ends_an_episode_only_when_asked() {
+        let mut config = EnvConfig::default();
+        let t = config.targets;
+        let hanging = State::at_rest(t.rho_e, Matrix3::identity(), Matrix3::identity(), t.s_e);
+        assert_eq!(crate::env::termination(&config, &hanging), crate::env::Termination::Fell);
+        config.terminate_on_fall = false;
+        assert_eq!(crate::env::termination(&config, &hanging), crate::env::Termination::None);
+        let mut long = hanging;
+        long.rho = config.params.rho_max + 0.01;
+        assert_eq!(crate::env::termination(&config, &long), crate::env::Termination::LegLimit);
+    }
+
+    #[test]
     fn scaled_inertial_is_the_scaled_params_lane_by_lane() {
         let nominal = Params::default();
         let scales = [[1.0; 4], [1.1, 0.9, 1.2, 0.85], [0.8, 1.2, 0.95, 1.05], [1.0, 1.0, 1.0, 1.13]];
