@@ -18,6 +18,9 @@ DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
 SHIPPED_MODEL = POLICY_DIR / "ppo_rmpbalance.zip"
 SHIPPED_VECNORM = POLICY_DIR / "ppo_rmpbalance_vecnormalize.npz"
 SHIPPED_VECNORM_PICKLE = SHIPPED_VECNORM.with_suffix(".pkl")  # SB3's own, to resume training
+# RMPSwingUp-v0's PPO policy (python -m training.train --env RMPSwingUp-v0; README).
+SHIPPED_SWINGUP_MODEL = POLICY_DIR / "ppo_rmpswingup.zip"
+SHIPPED_SWINGUP_VECNORM = POLICY_DIR / "ppo_rmpswingup_vecnormalize.npz"
 
 
 def load_config(path: str | Path, env_id: str) -> dict[str, Any]:

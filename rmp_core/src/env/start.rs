@@ -2,7 +2,7 @@
 //! randomisation), and the pushes during it. Every draw comes from the env's own
 //! generator, in a fixed order, so that a seed fixes the episode.
 
-use crate::env::EnvConfig;
+use crate::env::{EnvConfig, TiltSampling};
 use crate::lanes::Real;
 use crate::math::axis_angle;
 use crate::model::{Inertial, Model, Params, State, cardan_attitude, cardan_rate_correction, solve_spd3};
@@ -88,13 +88,23 @@ pub(crate) fn scaled_inertial<T: Real>(nominal: &Params, scales: &[&[f64; 4]]) -
     }
 }
 
-/// A start state from [`crate::env::StartDistribution`]: tilt uniform in
-/// `[0, max_tilt_deg]` about a uniform horizontal axis, heading uniform, PMA attitude
-/// uniform on SO(3), and bounded uniform offsets and rates.
+/// A start state from [`crate::env::StartDistribution`]: tilt in `[0, max_tilt_deg]`
+/// (uniform, or uniform over the leg axis's spherical cap, per [`TiltSampling`]) about a
+/// uniform horizontal axis, heading uniform, PMA attitude uniform on SO(3), and bounded
+/// uniform offsets and rates.
 pub fn sample_start(config: &EnvConfig, rng: &mut ChaCha8Rng) -> State {
     let st = &config.start;
     let t = &config.targets;
-    let tilt = rng.random_range(0.0..=st.max_tilt_deg.to_radians());
+    let max_tilt = st.max_tilt_deg.to_radians();
+    let tilt = match st.tilt_sampling {
+        TiltSampling::Angle => rng.random_range(0.0..=max_tilt),
+        // Archimedes: the area of the cap Φ ≤ θ is 2π (1 − cos θ), so a uniform leg axis
+        // on the cap has 1 − cos Φ uniform in [0, 1 − cos max_tilt].
+        TiltSampling::Sphere => {
+            let u: f64 = rng.random_range(0.0..=1.0);
+            (1.0 - u * (1.0 - max_tilt.cos())).clamp(-1.0, 1.0).acos()
+        }
+    };
     let azimuth = rng.random_range(0.0..TAU);
     let heading = if st.random_heading { rng.random_range(0.0..TAU) } else { 0.0 };
     let r_pl = if st.random_pma_attitude { random_rotation(rng) } else { Matrix3::identity() };
@@ -158,6 +168,42 @@ pub fn apply_push(params: &Params, model: Model, x: &mut State, impulse: &Vector
 mod tests {
     use super::*;
     use crate::lanes::Lanes;
+
+    #[test]
+    fn sphere_starts_are_uniform_over_the_leg_axis() {
+        // Archimedes: on the unit sphere, cos Φ of a uniform axis is uniform in [−1, 1],
+        // so its mean is 0 and its mean square 1/3 (each within 4 standard errors).
+        let config = EnvConfig::swing_up();
+        let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+        let n = 40_000;
+        let (mut m1, mut m2, mut past_150) = (0.0, 0.0, 0);
+        for _ in 0..n {
+            let x = sample_start(&config, &mut rng);
+            let c = -x.r_l[(2, 2)]; // cos Φ = −e3ᵀ R_L e3
+            m1 += c / n as f64;
+            m2 += c * c / n as f64;
+            past_150 += usize::from(x.tilt().to_degrees() > 150.0);
+        }
+        let se = |var: f64| 4.0 * (var / n as f64).sqrt();
+        assert!(m1.abs() < se(1.0 / 3.0), "mean cos Φ {m1}");
+        assert!((m2 - 1.0 / 3.0).abs() < se(4.0 / 45.0), "mean cos² Φ {m2}");
+        // The cap past 150° holds (1 − cos 30°)/2 = 6.7 % of the sphere.
+        let frac = past_150 as f64 / n as f64;
+        assert!((frac - 0.0670).abs() < 0.005, "{frac}");
+    }
+
+    #[test]
+    fn the_fall_ends_an_episode_only_when_asked() {
+        let mut config = EnvConfig::default();
+        let t = config.targets;
+        let hanging = State::at_rest(t.rho_e, Matrix3::identity(), Matrix3::identity(), t.s_e);
+        assert_eq!(crate::env::termination(&config, &hanging), crate::env::Termination::Fell);
+        config.terminate_on_fall = false;
+        assert_eq!(crate::env::termination(&config, &hanging), crate::env::Termination::None);
+        let mut long = hanging;
+        long.rho = config.params.rho_max + 0.01;
+        assert_eq!(crate::env::termination(&config, &long), crate::env::Termination::LegLimit);
+    }
 
     #[test]
     fn scaled_inertial_is_the_scaled_params_lane_by_lane() {

@@ -37,6 +37,7 @@ __all__ = [
     "observation_bounds",
     "paper_initial_state",
     "power",
+    "preset_json",
     "project_onto_joint",
     "proposition2_rates",
     "step",
@@ -154,6 +155,9 @@ class BatchEnv:
 
 def defaults_json() -> tuple[str, str, str, str]:
     """The paper's parameters, gains, targets and the default task, as JSON."""
+
+def preset_json(name: str) -> str:
+    """The configuration of a named task (``"balance"``, ``"swing_up"``) as JSON."""
 
 def validate_params(params_json: str | None = None) -> str:
     """Validate parameters (missing keys: the paper's); the complete set as JSON."""
