@@ -68,17 +68,27 @@ def tuned_gains() -> dict[str, Any] | None:
     return yaml.safe_load(TUNED_GAINS.read_text())["gains"]
 
 
+def learned_policy(
+    given: str | None, given_vn: str | None, shipped: Path, shipped_vn: Path, allow_pickle: bool
+) -> LearnedPolicy | None:
+    """A user's model (``given``, with its statistics ``given_vn``), or else the shipped
+    one, whose files are checked against their SHA-256 digests; ``None`` if absent."""
+    model = Path(given) if given else shipped
+    if not model.exists():
+        print(f"note: no PPO model at {model}; benchmarking the controllers only")
+        return None
+    if given:
+        return LearnedPolicy(model, given_vn, allow_pickle=allow_pickle)
+    return LearnedPolicy(model, shipped_vn, check_digest=True)
+
+
 def make_policies(args: argparse.Namespace) -> dict[str, Any]:
     policies: dict[str, Any] = {}
-    model = Path(args.model) if args.model else SHIPPED_MODEL
-    if model.exists():
-        if args.model:
-            vn = args.vecnormalize
-            policies["ppo"] = LearnedPolicy(model, vn, allow_pickle=args.allow_pickle)
-        else:  # the shipped files, checked against their SHA-256 digests
-            policies["ppo"] = LearnedPolicy(model, SHIPPED_VECNORM, check_digest=True)
-    else:
-        print(f"note: no PPO model at {model}; benchmarking the controllers only")
+    ppo = learned_policy(
+        args.model, args.vecnormalize, SHIPPED_MODEL, SHIPPED_VECNORM, args.allow_pickle
+    )
+    if ppo is not None:
+        policies["ppo"] = ppo
     policies["theorem1_paper"] = Theorem1Policy  # built per condition, see resolve()
     tuned = tuned_gains()
     if tuned is not None:
@@ -91,17 +101,15 @@ def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
     """RMPSwingUp-v0's policies: its PPO policy (if there is one), Theorem 1 with the
     task's gains, and the zero action."""
     policies: dict[str, Any] = {}
-    model = Path(args.swingup_model) if args.swingup_model else SHIPPED_SWINGUP_MODEL
-    if model.exists():
-        if args.swingup_model:
-            vn = args.swingup_vecnormalize
-            policies["ppo_swingup"] = LearnedPolicy(model, vn, allow_pickle=args.allow_pickle)
-        else:  # the shipped files, checked against their SHA-256 digests
-            policies["ppo_swingup"] = LearnedPolicy(
-                model, SHIPPED_SWINGUP_VECNORM, check_digest=True
-            )
-    else:
-        print(f"note: no swing-up PPO model at {model}; benchmarking the controllers only")
+    ppo = learned_policy(
+        args.swingup_model,
+        args.swingup_vecnormalize,
+        SHIPPED_SWINGUP_MODEL,
+        SHIPPED_SWINGUP_VECNORM,
+        args.allow_pickle,
+    )
+    if ppo is not None:
+        policies["ppo_swingup"] = ppo
     policies["theorem1_swingup"] = Theorem1Policy
     policies["zero"] = ZeroPolicy()
     return policies

@@ -7,8 +7,10 @@ from typing import Any
 from rmp_gym import default_config, preset_config
 
 
-def _halved_limits() -> dict[str, Any]:
-    a = default_config()["action"]
+def _halved_limits(preset: str | None = None) -> dict[str, Any]:
+    """The actuator limits of the default task (or of ``preset``) halved about the
+    midpoint of ``f_L``."""
+    a = (preset_config(preset) if preset else default_config())["action"]
     f0, f1 = a["f_l"]
     mid, half = 0.5 * (f0 + f1), 0.25 * (f1 - f0)
     return {
@@ -50,17 +52,6 @@ def push_envelope_condition(magnitude: float) -> dict[str, Any]:
     return {"pushes": {"probability": 0.005, "impulse": [magnitude, magnitude]}}
 
 
-def _halved_swingup_limits() -> dict[str, Any]:
-    a = preset_config("swing_up")["action"]
-    f0, f1 = a["f_l"]
-    mid, half = 0.5 * (f0 + f1), 0.25 * (f1 - f0)
-    return {
-        "f_l": [mid - half, mid + half],
-        "tau_l": [0.5 * t for t in a["tau_l"]],
-        "u_s": [0.5 * u for u in a["u_s"]],
-    }
-
-
 #: RMPSwingUp-v0's conditions: (description, overrides of its preset ``swing_up``, start
 #: from the paper's state?). The same disturbances as RMPBalance-v0's, on its task; the
 #: paper's start (48.6°) is RMPBalance-v0's question, not this task's.
@@ -69,7 +60,7 @@ SWINGUP_CONDITIONS: dict[str, tuple[str, dict[str, Any], bool]] = {
     "swingup_saturation": (
         "RMPSwingUp-v0 with its actuator limits halved (|τ_L,i| ≤ 7.5 N·m, below "
         "m g ρ_e = 9.6 N·m; |u_s,i| ≤ 1 N; f_L ∈ [−27.5, 27.5] N)",
-        {"action": _halved_swingup_limits()},
+        {"action": _halved_limits("swing_up")},
         False,
     ),
     "swingup_pushes": (
