@@ -34,21 +34,11 @@ import numpy as np
 import rmp_gym
 from rmp_gym import RMPSwingUpVectorEnv, Theorem1Policy, _rmp_gym
 from rmp_gym.config import dumps
+from training.benchmark import wilson
 
 SWEEP_SEED = 0  # the starts the preset was chosen on
 HELDOUT_SEED = 1_000_000  # starts never used to choose anything
 WIDE = 1000.0  # the expert's box widened this much shows what the law asks for
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score 95 % interval of a binomial proportion."""
-    if n == 0:
-        return (math.nan, math.nan)
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
 
 
 @dataclass
