@@ -224,6 +224,16 @@ def bench_vector(n: int, threads: int):
     return lambda: env.step(a)
 
 
+def bench_vector_same_step(n: int, threads: int):
+    """The vector env with SB3's autoreset (``same_step``): the core work of ``RMPVecEnv``."""
+    from rmp_gym import RMPBalanceVectorEnv
+
+    env = RMPBalanceVectorEnv(num_envs=n, threads=threads, autoreset_mode="same_step")
+    env.reset(seed=0)
+    a = actions_for(n)
+    return lambda: env.step(a)
+
+
 def bench_sb3(n: int, threads: int):
     from rmp_gym.sb3 import RMPVecEnv
 
@@ -357,6 +367,8 @@ Rates = tuple[float, float, float]
 Results = list[tuple[str, int, int, Rates]]
 CORE = "Rust batch (bindings)"
 VECTOR = "RMPBalanceVectorEnv"
+SB3 = "RMPVecEnv (SB3)"
+VECTOR_SAME = "RMPBalanceVectorEnv (same_step)"
 
 
 def lookup(results: Results, name: str, threads: int, n: int) -> float | None:
@@ -440,12 +452,18 @@ def limit_lines(
 
 
 def target_rows(
-    results: Results, pairs: dict[tuple[int, int], float] | None = None
+    results: Results,
+    pairs: dict[tuple[int, int], float] | None = None,
+    sb3_pairs: dict[tuple[int, int, str], float] | None = None,
 ) -> list[tuple[str, str, str]]:
     """The issue's throughput targets: (target, measured, met), ``n/a`` where a figure is
     missing (an implementation skipped for want of its package). ``pairs``: the vector
     env's paired rate ratio to the Rust batch (:func:`paired_ratio`) by (threads, N),
-    used for the 10 % target instead of the ratio of the medians."""
+    used for the 10 % target instead of the ratio of the medians; ``sb3_pairs`` the same
+    for SB3's ``RMPVecEnv`` against the vector env by (threads, N, vector env): the
+    default ``next_step`` one, and the ``same_step`` one that does the core work SB3's
+    autoreset needs (an env that ends is integrated and reset in one step, where
+    ``next_step`` only resets it at the next)."""
     n = KERNEL_N
     rows: list[tuple[str, str, str]] = []
 
@@ -469,6 +487,20 @@ def target_rows(
             add(target, how + paired, ratio >= 0.9)
         else:
             add(target, None, False)
+    for threads, other in ((1, VECTOR), (2, VECTOR), (1, VECTOR_SAME), (2, VECTOR_SAME)):
+        target = f"{SB3} step within 10 % of the {other} step ({threads} thr, N = {n})"
+        ratio = (sb3_pairs or {}).get((threads, n, other))
+        if ratio is None:
+            v, c = lookup(results, SB3, threads, n), lookup(results, other, threads, n)
+            ratio = v and c and v / c
+        if ratio:
+            gap = 100 * (1 - ratio)
+            how = f"{gap:.1f} % slower" if gap >= 0 else f"{-gap:.1f} % faster (noise)"
+            is_paired = (threads, n, other) in (sb3_pairs or {})
+            paired = " (median of paired repeats)" if is_paired else ""
+            add(target, how + paired, ratio >= 0.9)
+        else:
+            add(target, None, False)
     c = lookup(results, CORE, 1, n)
     for peer, factor in (("numpy peer", 15), ("MuJoCo rollout", 40)):
         v = lookup(results, peer, 1, n)
@@ -481,10 +513,14 @@ def target_rows(
     return rows
 
 
-def target_lines(results: Results, pairs: dict[tuple[int, int], float] | None = None) -> list[str]:
+def target_lines(
+    results: Results,
+    pairs: dict[tuple[int, int], float] | None = None,
+    sb3_pairs: dict[tuple[int, int, str], float] | None = None,
+) -> list[str]:
     lines = ["Targets (medians from the tables above):", "", "| target | measured | met |"]
     lines.append("|---|---|---|")
-    lines += [f"| {t} | {m} | {ok} |" for t, m, ok in target_rows(results, pairs)]
+    lines += [f"| {t} | {m} | {ok} |" for t, m, ok in target_rows(results, pairs, sb3_pairs)]
     return lines
 
 
@@ -501,7 +537,8 @@ def main(argv: list[str] | None = None) -> None:
     impls: dict[str, Callable] = {
         "Rust batch (bindings)": bench_core,
         "RMPBalanceVectorEnv": bench_vector,
-        "RMPVecEnv (SB3)": bench_sb3,
+        VECTOR_SAME: bench_vector_same_step,
+        SB3: bench_sb3,
         "numpy peer": bench_numpy,
         "MuJoCo rollout": None,  # type: ignore[dict-item]
         "CartPoleVectorEnv": bench_cartpole,
@@ -512,6 +549,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{FLOP_KEY}: {flops if flops is not None else 'unavailable'} ({flops_how})")
     results: Results = []
     pairs: dict[tuple[int, int], float] = {}  # RMPBalanceVectorEnv / Rust batch, per repeat
+    sb3_pairs: dict[tuple[int, int, str], float] = {}  # RMPVecEnv / a vector env
     skipped: set[str] = set()
     single_threaded = ("numpy peer", "CartPoleVectorEnv")
     for threads in (1, 2):
@@ -537,6 +575,9 @@ def main(argv: list[str] | None = None) -> None:
                 )
             if CORE in raw and VECTOR in raw:
                 pairs[(threads, n)] = paired_ratio(raw[VECTOR], raw[CORE])
+            for other in (VECTOR, VECTOR_SAME):
+                if SB3 in raw and other in raw:
+                    sb3_pairs[(threads, n, other)] = paired_ratio(raw[SB3], raw[other])
             if threads > 1 and "MuJoCo rollout" in steps:
                 import mujoco.rollout
 
@@ -583,7 +624,7 @@ def main(argv: list[str] | None = None) -> None:
     core_rate = lookup(results, CORE, 1, KERNEL_N)
     lines += ["", *kernel_lines(kernels, default), ""]
     lines += [*limit_lines(flops, flops_how, core_rate, default, kernels, cpuinfo_text()), ""]
-    lines += target_lines(results, pairs)
+    lines += target_lines(results, pairs, sb3_pairs)
     (out / "throughput.md").write_text("\n".join(lines) + "\n")
 
     import matplotlib

@@ -90,8 +90,9 @@ def test_expert_finds_config_through_wrappers() -> None:
     assert Theorem1Policy(wrapped).gains["k"] == 2.0
 
 
-def test_infos() -> None:
-    venv = RMPVecEnv(num_envs=16, seed=4, max_episode_steps=25)
+@pytest.mark.parametrize("full", [False, True])
+def test_infos(full: bool) -> None:
+    venv = RMPVecEnv(num_envs=16, seed=4, max_episode_steps=25, full_infos=full)
     expert = Theorem1Policy(venv)
     obs = venv.reset()
     assert len(venv.reset_infos) == 16
@@ -105,14 +106,24 @@ def test_infos() -> None:
         obs, rewards, dones, infos = venv.step(actions)
         assert obs.shape == (16, 32) and rewards.shape == (16,) and dones.dtype == bool
         assert len(infos) == 16
+        arrays = venv.step_infos
         for i, info in enumerate(infos):
-            assert {"tilt_deg", "lyapunov", "energy", "is_success", "reason"} <= info.keys()
-            assert isinstance(info["is_success"], bool)
+            assert isinstance(info, dict)
             if not dones[i]:
                 assert "terminal_observation" not in info
+                assert arrays["reason"][i] == ""
+                if not full:
+                    assert info == {}
+                    continue
                 assert info["TimeLimit.truncated"] is False
                 assert info["reason"] == ""
+                assert info["tilt_deg"] == arrays["tilt_deg"][i]
                 continue
+            assert {"tilt_deg", "lyapunov", "energy", "is_success", "reason"} <= info.keys()
+            assert isinstance(info["is_success"], bool)
+            # An ended env's info is about its final state, as step_infos' final_*.
+            for key in ("tilt_deg", "lyapunov", "energy", "is_success", "reason"):
+                assert info[key] == arrays["final_" + key][i], key
             terminal = info["terminal_observation"]
             assert terminal.shape == (32,) and terminal.dtype == np.float32
             assert not np.array_equal(terminal, obs[i])  # obs is the next episode's
@@ -125,6 +136,65 @@ def test_infos() -> None:
                 assert info["reason"] in {"fell", "leg_limit", "mass_limit", "velocity_limit"}
                 assert wild[i]
     assert seen_truncated >= 8 and seen_terminated >= 8
+
+
+def test_step_infos_are_a_list_of_own_dicts() -> None:
+    """The lazy list keeps SB3's contract: a list of num_envs dicts, one per env, and
+    what is written into one stays there (VecNormalize rewrites terminal observations)."""
+    import copy
+    import json
+    import pickle
+
+    venv = RMPVecEnv(num_envs=4, seed=0, max_episode_steps=3)
+    venv.reset()
+    zero = np.zeros((4, 7), dtype=np.float32)
+    _, _, dones, infos = venv.step(zero)
+    assert isinstance(infos, list) and len(infos) == 4 and not dones.any()
+    assert all(type(d) is dict and d == {} for d in infos)
+    assert len({id(d) for d in infos}) == 4  # each env its own dict
+    infos[1]["mine"] = 1
+    assert infos[1] == {"mine": 1} and infos[-3] is infos[1] and infos[0] == {}
+    assert [d.get("mine") for d in infos[1:3]] == [1, None]
+    assert json.loads(json.dumps(infos)) == [{}, {"mine": 1}, {}, {}]
+    for other in (copy.copy(infos), copy.deepcopy(infos), pickle.loads(pickle.dumps(infos))):
+        assert other == [{}, {"mine": 1}, {}, {}] and type(other[0]) is dict
+    assert (infos + [{}])[4] == {} and len(infos * 2) == 8  # noqa: RUF005
+    venv.step(zero)
+    _, _, dones, infos = venv.step(zero)
+    assert dones.all()  # the 3-step limit
+    for info in list(infos[:]):
+        assert info["TimeLimit.truncated"] is True and info["terminal_observation"].shape == (32,)
+
+
+def _learn_with(full: bool) -> tuple[PPO, Any]:
+    from stable_baselines3.common.callbacks import EvalCallback
+
+    kw = {"max_episode_steps": 16, "full_infos": full}
+    venv = VecNormalize(VecMonitor(RMPVecEnv(num_envs=4, seed=0, **kw)))
+    eval_env = VecNormalize(
+        VecMonitor(RMPVecEnv(num_envs=2, seed=9, **kw)), training=False, norm_reward=False
+    )
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, device="cpu", seed=0)
+    cb = EvalCallback(eval_env, n_eval_episodes=2, eval_freq=32, verbose=0)
+    model.learn(total_timesteps=256, callback=cb)
+    return model, cb
+
+
+def test_lean_infos_train_as_full_ones() -> None:
+    """VecMonitor, VecNormalize, PPO's episode and success buffers and EvalCallback see the
+    same with the lean infos as with a full dict per env, and the same weights result."""
+    lean, lean_cb = _learn_with(False)
+    full, full_cb = _learn_with(True)
+    assert len(lean.ep_info_buffer) >= 256 // 16
+    assert all(1 <= ep["l"] <= 16 for ep in lean.ep_info_buffer)
+    assert len(lean.ep_success_buffer) == len(lean.ep_info_buffer)
+    strip = [{k: ep[k] for k in ("r", "l")} for ep in lean.ep_info_buffer]
+    assert strip == [{k: ep[k] for k in ("r", "l")} for ep in full.ep_info_buffer]
+    assert list(lean.ep_success_buffer) == list(full.ep_success_buffer)
+    assert lean_cb.evaluations_length == full_cb.evaluations_length
+    assert len(lean_cb._is_success_buffer) == 2
+    for a, b in zip(lean.policy.parameters(), full.policy.parameters(), strict=True):
+        assert bool((a == b).all())
 
 
 def test_is_success_of_the_final_state() -> None:

@@ -2,10 +2,17 @@
 
 ``RMPVecEnv`` is the whole batch in one object (not a ``DummyVecEnv`` of single envs):
 one Rust call steps every env and resets the ended ones in the same step, as SB3
-expects. Infos carry ``terminal_observation``, ``TimeLimit.truncated``, ``is_success``
-(of the final state when an episode ends), ``tilt_deg``, ``lyapunov``, ``energy`` and
-``reason``. Rewards are float64 (as ``SubprocVecEnv``'s and Gymnasium's vector envs').
-``VecMonitor``, ``VecNormalize`` and ``evaluate_policy`` work on it.
+expects. ``step`` returns SB3's list of ``num_envs`` info dicts, built only where SB3
+reads them: the dict of an env whose episode ended at this step carries
+``terminal_observation``, ``TimeLimit.truncated``, and ``is_success``, ``tilt_deg``,
+``lyapunov``, ``energy`` and ``reason`` of its final state; the dict of an env still
+running is empty (what SB3's algorithms, ``VecMonitor``, ``VecNormalize``,
+``evaluate_policy`` and ``EvalCallback`` read exists only for ended envs). The per-step
+quantities of every env are arrays in :attr:`RMPVecEnv.step_infos`, built when read
+(``full_infos=True`` also puts them in every dict, at the cost of ``num_envs`` dicts of six
+entries per step: about as long as the Rust step itself at 4096 envs). Rewards are float64
+(as ``SubprocVecEnv``'s and Gymnasium's vector envs'). ``VecMonitor``, ``VecNormalize``
+and ``evaluate_policy`` work on it.
 
 SB3's per-env contract holds: ``get_attr``, ``set_attr`` and ``env_method`` with
 ``indices`` address env ``i`` as a ``DummyVecEnv`` of single ``RMPBalanceEnv`` would
@@ -38,7 +45,15 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
-from rmp_gym.envs.base import REASONS, PerEnvAccess, random_seed, render_fps, spaces_for
+from rmp_gym.envs.base import (
+    INFO_KEYS,
+    REASONS,
+    PerEnvAccess,
+    random_seed,
+    reason_strings,
+    render_fps,
+    spaces_for,
+)
 from rmp_gym.envs.checks import (
     check_actions,
     check_count,
@@ -47,7 +62,85 @@ from rmp_gym.envs.checks import (
     checked_state,
 )
 
-__all__ = ["RMPVecEnv"]
+__all__ = ["RMPVecEnv", "StepInfos"]
+
+
+class _Running(dict):  # type: ignore[type-arg]
+    """The empty info of every running env in a fresh :class:`StepInfos`, never handed
+    out through Python's list protocol (which gives a new dict instead); refuses Python
+    mutation, since all the running envs of a step share it."""
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("a StepInfos placeholder is read-only: index the list for the env's dict")
+
+    __setitem__ = __delitem__ = update = setdefault = pop = popitem = clear = _refuse  # type: ignore[assignment]
+
+
+_RUNNING = _Running()
+
+
+class StepInfos(list):  # type: ignore[type-arg]
+    """SB3's list of ``num_envs`` info dicts, each made when first read.
+
+    A ``list`` of length ``num_envs`` whose entries are dicts: indexing, slicing, iteration,
+    ``copy``, pickling and ``deepcopy`` give every env its own dict (an empty one for a
+    running env, made at that moment and kept, so mutations stick), while a step that no one
+    reads builds none. Building ``num_envs`` dicts per step would cost as much as the Rust
+    step itself at a few thousand envs.
+    """
+
+    def __init__(self, num_envs: int) -> None:
+        super().__init__([_RUNNING] * num_envs)
+
+    def _at(self, i: int) -> dict[str, Any]:
+        d = list.__getitem__(self, i)
+        if d is _RUNNING:
+            d = {}
+            list.__setitem__(self, i, d)
+        return d  # type: ignore[no-any-return]
+
+    def _materialised(self) -> list[dict[str, Any]]:
+        return [self._at(i) for i in range(len(self))]
+
+    def __getitem__(self, index: Any) -> Any:  # type: ignore[override]
+        if isinstance(index, slice):
+            return [self._at(i) for i in range(len(self))[index]]
+        n = len(self)
+        i = index.__index__()
+        return self._at(i + n if i < 0 else i)
+
+    def __iter__(self) -> Any:
+        for i in range(len(self)):
+            yield self._at(i)
+
+    def __reversed__(self) -> Any:
+        for i in reversed(range(len(self))):
+            yield self._at(i)
+
+    def copy(self) -> list[dict[str, Any]]:
+        return self._materialised()
+
+    def pop(self, index: Any = -1) -> dict[str, Any]:
+        n = len(self)
+        i = index.__index__()
+        d = self._at(i + n if i < 0 else i)
+        list.pop(self, i)
+        return d
+
+    def __add__(self, other: Any) -> list[Any]:  # type: ignore[override]
+        return self._materialised() + list(other)
+
+    def __radd__(self, other: Any) -> list[Any]:
+        return list(other) + self._materialised()
+
+    def __mul__(self, k: Any) -> list[Any]:  # type: ignore[override]
+        return self._materialised() * k
+
+    __rmul__ = __mul__
+
+    def __reduce_ex__(self, protocol: Any) -> Any:
+        # A plain list of the dicts: nothing of the placeholder survives a copy.
+        return (list, (self._materialised(),))
 
 
 class RMPVecEnv(PerEnvAccess, VecEnv):
@@ -59,6 +152,10 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         ``reset()``, as SB3 defines it, with the same bounds.
     :param threads: worker threads of the Rust step (results do not depend on it).
     :param render_mode: ``None`` or ``"rgb_array"``.
+    :param full_infos: every env's info dict carries the per-step quantities (``tilt_deg``,
+        ``lyapunov``, ``energy``, ``is_success``, ``reason``, ``TimeLimit.truncated``), not
+        only the ended envs' (default ``False``: see the module; the same quantities are
+        always in :attr:`step_infos`).
     :param config: any ``EnvConfig`` field (see :class:`rmp_gym.RMPBalanceEnv`).
 
     ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
@@ -72,9 +169,13 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         seed: int | None = None,
         threads: int = 1,
         render_mode: str | None = None,
+        full_infos: bool = False,
         **config: Any,
     ) -> None:
         num_envs = check_count(num_envs, "num_envs")
+        if not isinstance(full_infos, bool):
+            raise TypeError(f"full_infos: expected a bool, got {type(full_infos).__name__}")
+        self.full_infos = full_infos
         threads = check_count(threads, "threads")
         checked_seed = check_seed(seed, num_envs - 1)
         self._init_config(make_config(**config))
@@ -91,6 +192,7 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         # reset(seed=base + i) and SB3's `venv.seed(base)` do.
         self._seeds = [base + i for i in range(num_envs)]
         self._obs: NDArray[np.float32] | None = None
+        self._core_info: dict[str, Any] | None = None
 
     def _observation_box(self) -> Any:
         return self.observation_space
@@ -147,6 +249,7 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
                 for key in info:
                     info[key][i] = info_i[key][i]
         self.reset_infos = self._infos(info, None)
+        self._core_info = info
         self._reset_seeds()
         self._reset_options()
         self._obs = obs
@@ -159,15 +262,70 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         assert self._actions is not None, "step_async must come first"
         obs, reward, terminated, truncated, info = self._core.step(self._actions)
         self._actions = None
+        self._core_info = info
         dones = terminated | truncated
-        infos = self._infos(info, dones)
+        ended = np.flatnonzero(dones)
         final_obs = info["final_obs"]
-        for i in np.flatnonzero(dones):
-            infos[i]["terminal_observation"] = final_obs[i]
-            infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        time_limit = (truncated & ~terminated)[ended].tolist()
+        infos: list[dict[str, Any]]
+        if self.full_infos:
+            infos = self._infos(info, dones)
+            for i, limit in zip(ended.tolist(), time_limit, strict=True):
+                infos[i]["terminal_observation"] = final_obs[i]
+                infos[i]["TimeLimit.truncated"] = limit
+        else:
+            # SB3 reads nothing of a running env's info: an empty dict each, made when
+            # read (see StepInfos). An ended env's: its final state's.
+            infos = StepInfos(self.num_envs)
+            if len(ended):
+                fin = info["final_info"]
+                columns = zip(
+                    ended.tolist(),
+                    fin["tilt_deg"][ended].tolist(),
+                    fin["lyapunov"][ended].tolist(),
+                    fin["energy"][ended].tolist(),
+                    fin["is_success"][ended].tolist(),
+                    fin["reason"][ended].tolist(),
+                    time_limit,
+                    strict=True,
+                )
+                for i, t, v, e, ok, r, limit in columns:
+                    list.__setitem__(
+                        infos,
+                        i,
+                        {
+                            "tilt_deg": t,
+                            "lyapunov": v,
+                            "energy": e,
+                            "is_success": ok,
+                            "reason": REASONS[r],
+                            "terminal_observation": final_obs[i],
+                            "TimeLimit.truncated": limit,
+                        },
+                    )
         self._obs = obs
         # The core computes rewards in float32; returned as float64 (see the module).
         return obs, reward.astype(np.float64), dones, infos
+
+    @property
+    def step_infos(self) -> dict[str, NDArray[Any]]:
+        """The quantities of the last ``reset`` or ``step``, one array entry per env:
+        ``tilt_deg``, ``lyapunov``, ``energy``, ``is_success`` and ``reason`` (strings)
+        of each env's current observation (after a same-step reset: the new episode's
+        first), and ``final_tilt_deg``, ... of the ended episodes' final states (valid
+        where ``has_final``). Built when read; empty before the first reset."""
+        info = self._core_info
+        if info is None:
+            return {}
+        out: dict[str, NDArray[Any]] = {}
+        for key in INFO_KEYS:
+            out[key] = reason_strings(info[key]) if key == "reason" else info[key]
+        if "final_info" in info:
+            out["has_final"] = info["has_final"]
+            for key in INFO_KEYS:
+                v = info["final_info"][key]
+                out["final_" + key] = reason_strings(v) if key == "reason" else v
+        return out
 
     def _infos(self, info: dict[str, Any], dones: NDArray[np.bool_] | None) -> list[dict[str, Any]]:
         tilt, lyap, energy = info["tilt_deg"], info["lyapunov"], info["energy"]
