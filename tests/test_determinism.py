@@ -23,7 +23,9 @@ NOISY: dict[str, Any] = {
     "randomization": {"mass_frac": 0.2, "inertia_frac": 0.2},
     "pushes": {"probability": 0.1, "impulse": [0.5, 3.0]},
 }
-CONFIGS = {"default": {}, "noisy": NOISY}
+# The residual expert acts on each env's last observation (noise included).
+RESIDUAL: dict[str, Any] = {**NOISY, "residual": {"enabled": True, "scale": 0.5}}
+CONFIGS = {"default": {}, "noisy": NOISY, "residual": RESIDUAL}
 
 
 def _actions(n_envs: int, n_steps: int, seed: int = 0) -> np.ndarray:

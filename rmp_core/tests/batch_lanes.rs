@@ -2,22 +2,33 @@
 //! single env (`N = 1`) is integrated alone. Env `i` of any batch must equal a single
 //! env seeded with `seed + i`, bit for bit, whatever the model and the kernel (scalar,
 //! baseline lanes, AVX2 lanes), with domain randomisation, pushes, observation noise and
-//! both autoreset modes.
+//! both autoreset modes, and with the residual expert (which acts on each env's last
+//! observation).
 
 use rmp_core::Model;
-use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Kernel, Pushes};
+use rmp_core::env::{
+    ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Kernel, Pushes, ResidualExpert,
+};
 
 #[test]
 fn batch_lanes_equal_single_envs_bit_for_bit() {
     let kernels: Vec<Kernel> = Kernel::supported().collect();
     println!("kernels on this CPU: {kernels:?}");
-    for model in [Model::Full, Model::FixedMasses, Model::TwoDofAnkle] {
+    let residual = ResidualExpert { enabled: true, scale: 0.5 };
+    for (model, residual) in [
+        (Model::Full, ResidualExpert::default()),
+        (Model::FixedMasses, ResidualExpert::default()),
+        (Model::TwoDofAnkle, ResidualExpert::default()),
+        (Model::Full, residual),
+        (Model::TwoDofAnkle, residual),
+    ] {
         for (mode, &kernel) in [AutoresetMode::NextStep, AutoresetMode::SameStep]
             .into_iter()
             .flat_map(|m| kernels.iter().map(move |k| (m, k)))
         {
             let config = EnvConfig {
                 model,
+                residual,
                 max_episode_steps: 60,
                 pushes: Pushes { probability: 0.1, impulse: [0.5, 2.0] },
                 obs_noise_std: 0.01,

@@ -51,3 +51,26 @@ pub fn expert_actions(config: &EnvConfig, gains: &Gains, obs: &[f32], actions: &
         input_to_action(config, &u, a);
     }
 }
+
+/// The action an env applies for the agent's `action` on observation `obs`: the agent's
+/// own, or with [`crate::env::ResidualExpert`] on, Theorem 1's on `obs` plus
+/// `scale · action`, the sum computed in `f64` (so that a zero action gives the expert's
+/// action exactly). Not yet clipped: [`action_to_input`] clips.
+#[inline]
+pub fn applied_action(
+    config: &EnvConfig,
+    obs: &[f32; crate::env::OBS_DIM],
+    action: &[f32],
+) -> [f32; ACT_DIM] {
+    let mut a = [0f32; ACT_DIM];
+    a.copy_from_slice(action);
+    if config.residual.enabled {
+        let mut expert = [0f32; ACT_DIM];
+        expert_actions(config, &config.gains, obs, &mut expert);
+        let k = config.residual.scale;
+        for (v, e) in a.iter_mut().zip(expert) {
+            *v = (f64::from(e) + k * f64::from(*v)) as f32;
+        }
+    }
+    a
+}

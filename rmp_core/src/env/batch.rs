@@ -10,7 +10,7 @@
 use crate::bounds;
 use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
-use crate::env::action::action_to_input;
+use crate::env::action::{action_to_input, applied_action};
 use crate::env::columns::OutputColumns;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
@@ -296,11 +296,11 @@ struct Begun {
     pushed_finite: bool,
 }
 
-/// Read the action, and apply the step's push, if one comes, to `slot.state`.
+/// Read the action (with the residual expert's on the observation `obs` the agent acted
+/// on, if configured), and apply the step's push, if one comes, to `slot.state`.
 #[inline(always)]
-fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32]) -> Begun {
-    let mut a = [0f32; ACT_DIM];
-    a.copy_from_slice(action);
+fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], obs: &[f32; OBS_DIM]) -> Begun {
+    let mut a = applied_action(config, obs, action);
     let input: Input = action_to_input(config, &mut a);
     let mut pushed_finite = true;
     if let Some(j) = sample_push(config, &mut slot.rng) {
@@ -394,7 +394,7 @@ fn step_one(config: &EnvConfig, mode: AutoresetMode, slot: &mut Slot, action: &[
         reset_slot(config, slot, None, out);
         return;
     }
-    let b = begin_advance(config, slot, action);
+    let b = begin_advance(config, slot, action, &out.obs);
     let p = inertial_of(config, slot);
     let x = integrate(config, slot, &p, &b.input);
     let finite = b.pushed_finite && x.is_finite();
@@ -434,7 +434,7 @@ fn step_lanes(
         if mode == AutoresetMode::NextStep && slot.done {
             reset_slot(config, slot, None, out);
         } else {
-            begun[i] = Some(begin_advance(config, slot, &actions[i * ACT_DIM..(i + 1) * ACT_DIM]));
+            begun[i] = Some(begin_advance(config, slot, &actions[i * ACT_DIM..(i + 1) * ACT_DIM], &out.obs));
         }
     }
     // Envs that reset this step fill their lanes with a copy of an active env (discarded).

@@ -141,6 +141,30 @@ impl Default for SuccessCriteria {
     }
 }
 
+/// The residual-expert option: the agent's action is added to Theorem 1's before the sum
+/// is clipped to the box, `a = clip(a_T1(o) + scale · a_agent, −1, 1)`.
+///
+/// `a_T1(o)` is the action of Theorem 1 ([`crate::env::expert_actions`]) on the
+/// observation `o` the agent acted on (noise and all, as the benchmark's expert acts),
+/// with the nominal [`EnvConfig::params`] and [`EnvConfig::gains`], mapped into the box as
+/// the expert policy applies it. A zero action is then exactly the expert policy; the
+/// reward's effort term and the benchmark see the applied (summed, clipped) action.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ResidualExpert {
+    /// Add Theorem 1's action to the agent's (off by default).
+    pub enabled: bool,
+    /// Factor of the agent's action (dimensionless), at most 2: enough to reach any action
+    /// of the box from any action of the expert.
+    pub scale: f64,
+}
+
+impl Default for ResidualExpert {
+    fn default() -> Self {
+        Self { enabled: false, scale: 1.0 }
+    }
+}
+
 /// The complete configuration of `RMPBalance-v0`: the one source of truth that the CLI,
 /// Gymnasium, SB3 and the benchmark all build.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -175,9 +199,11 @@ pub struct EnvConfig {
     pub reward: RewardWeights,
     /// Success criteria.
     pub success: SuccessCriteria,
-    /// Theorem 1 gains: those of the Lyapunov value reported in `info`, and of the
-    /// default expert.
+    /// Theorem 1 gains: those of the Lyapunov value reported in `info`, of the
+    /// default expert and of the residual expert.
     pub gains: Gains,
+    /// The residual-expert option (off by default).
+    pub residual: ResidualExpert,
 }
 
 impl Default for EnvConfig {
@@ -198,6 +224,7 @@ impl Default for EnvConfig {
             reward: RewardWeights::default(),
             success: SuccessCriteria::default(),
             gains: Gains::default(),
+            residual: ResidualExpert::default(),
         }
     }
 }
@@ -300,6 +327,7 @@ impl EnvConfig {
         error::positive("success.tilt_deg", self.success.tilt_deg)?;
         error::positive("success.omega_l", self.success.omega_l)?;
         error::positive("success.rho_error", self.success.rho_error)?;
+        error::in_range("residual.scale", self.residual.scale, 0.0, 2.0)?;
         self.gains.validate()
     }
 
