@@ -3,9 +3,14 @@
     python -m training.train --config training/configs/ppo.yml --seed 0
     python -m training.train --seed 0 --ship   # also copy the result to training/policies
 
+    python -m training.train --config training/configs/ppo_fast.yml --seed 0 --stop-at 0.95
+
 A run directory (``runs/<env>_<seed>_<time>``) records the config, the package version,
 TensorBoard logs, evaluations (with success rate), checkpoints and the final model with its
-``VecNormalize`` statistics.
+``VecNormalize`` statistics. ``curve.json`` lists every evaluation with the wall-clock
+time of training before it (evaluations excluded) and since the start (included), and
+``summary.json`` the time to the first evaluation at or above ``--target`` (0.95) success;
+``--stop-at X`` ends training at the first evaluation with success ≥ X.
 """
 
 from __future__ import annotations
@@ -17,10 +22,16 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import torch
 import yaml
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import (
+    BaseCallback,
+    CallbackList,
+    CheckpointCallback,
+    EvalCallback,
+)
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 import rmp_gym
@@ -47,6 +58,46 @@ def make_venv(cfg: dict, n_envs: int, seed: int, training: bool) -> VecNormalize
     )
 
 
+class TimedEval(EvalCallback):
+    """``EvalCallback`` that records, per evaluation, the steps, the success rate, the
+    training wall time before it (evaluations excluded) and the wall time since training
+    started (included); stops training at ``stop_at`` success if given."""
+
+    def __init__(self, *args, stop_at: float | None = None, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.stop_at = stop_at
+        self.curve: list[dict[str, float]] = []
+        self.t_start = time.perf_counter()
+        self.eval_s = 0.0
+
+    def _on_step(self) -> bool:
+        if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
+            return super()._on_step()
+        t0 = time.perf_counter()
+        go_on = super()._on_step()
+        t1 = time.perf_counter()
+        self.eval_s += t1 - t0
+        last = self.evaluations_successes[-1] if self.evaluations_successes else [0.0]
+        success = float(np.mean(last))
+        self.curve.append(
+            {
+                "timesteps": int(self.num_timesteps),
+                "success": success,
+                "mean_reward": float(self.last_mean_reward),
+                "train_s": round(t0 - self.t_start - (self.eval_s - (t1 - t0)), 2),
+                "wall_s": round(t1 - self.t_start, 2),
+            }
+        )
+        if self.stop_at is not None and success >= self.stop_at:
+            return False
+        return go_on
+
+
+def time_to(curve: list[dict[str, float]], target: float) -> dict[str, float] | None:
+    """The first evaluation at or above ``target`` success, or ``None``."""
+    return next((c for c in curve if c["success"] >= target), None)
+
+
 def train(args: argparse.Namespace) -> Path:
     cfg = load_config(args.config, args.env)
     if args.timesteps is not None:
@@ -68,7 +119,8 @@ def train(args: argparse.Namespace) -> Path:
     (run_dir / "config.yml").write_text(yaml.safe_dump(meta, sort_keys=False))
 
     venv = make_venv(cfg, cfg["n_envs"], args.seed, training=True)
-    eval_env = make_venv(cfg, 8, args.seed + 10_000, training=False)
+    # One env per evaluation episode: an evaluation is one batch of episodes.
+    eval_env = make_venv(cfg, cfg["n_eval_episodes"], args.seed + 10_000, training=False)
     hp = dict(cfg["hyperparams"])
     hp["policy_kwargs"] = policy_kwargs(hp.get("policy_kwargs", {}))
     model = PPO(
@@ -81,31 +133,44 @@ def train(args: argparse.Namespace) -> Path:
         **hp,
     )
     per_env = max(1, cfg["eval_freq"] // cfg["n_envs"])
-    callbacks = CallbackList(
-        [
-            EvalCallback(
-                eval_env,
-                n_eval_episodes=cfg["n_eval_episodes"],
-                eval_freq=per_env,
-                best_model_save_path=str(run_dir / "best"),
-                log_path=str(run_dir / "eval"),
-                deterministic=True,
-                verbose=1,
-            ),
+    timed = TimedEval(
+        eval_env,
+        n_eval_episodes=cfg["n_eval_episodes"],
+        eval_freq=per_env,
+        best_model_save_path=str(run_dir / "best"),
+        log_path=str(run_dir / "eval"),
+        deterministic=True,
+        verbose=1,
+        stop_at=args.stop_at,
+    )
+    callbacks: list[BaseCallback] = [timed]
+    if cfg.get("checkpoint_freq"):
+        callbacks.append(
             CheckpointCallback(
                 save_freq=max(1, cfg["checkpoint_freq"] // cfg["n_envs"]),
                 save_path=str(run_dir / "checkpoints"),
                 save_vecnormalize=True,
-            ),
-        ]
-    )
+            )
+        )
     t0 = time.perf_counter()
-    model.learn(total_timesteps=cfg["n_timesteps"], callback=callbacks, progress_bar=True)
+    timed.t_start = t0
+    model.learn(
+        total_timesteps=cfg["n_timesteps"],
+        callback=CallbackList(callbacks),
+        progress_bar=args.progress,
+    )
     wall = time.perf_counter() - t0
     model.save(run_dir / "model.zip")
     venv.save(str(run_dir / "vecnormalize.pkl"))
-    summary = {"timesteps": model.num_timesteps, "wall_s": round(wall, 1)}
+    train_s = wall - timed.eval_s
+    summary: dict = {"timesteps": model.num_timesteps, "wall_s": round(wall, 1)}
     summary["fps"] = round(model.num_timesteps / wall, 1)
+    summary["train_fps"] = round(model.num_timesteps / max(train_s, 1e-9), 1)
+    summary["eval_s"] = round(timed.eval_s, 1)
+    hit = time_to(timed.curve, args.target)
+    summary[f"to_{args.target:g}"] = hit
+    summary["final_success"] = timed.curve[-1]["success"] if timed.curve else None
+    (run_dir / "curve.json").write_text(json.dumps(timed.curve, indent=1))
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"trained {model.num_timesteps} steps in {wall:.0f} s -> {run_dir}")
     if args.ship:
@@ -132,6 +197,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--n-envs", type=int, default=None, help="override n_envs")
     p.add_argument("--run-dir", default=None)
     p.add_argument("--torch-threads", type=int, default=1)
+    p.add_argument("--target", type=float, default=0.95, help="success rate of time-to-target")
+    p.add_argument("--stop-at", type=float, default=None, help="stop at this eval success")
+    p.add_argument("--progress", action="store_true", help="show a progress bar")
     p.add_argument("--ship", action="store_true", help="copy the result to training/policies")
     args = p.parse_args(argv)
     args.argv = argv
