@@ -8,6 +8,7 @@
 use rmp_core::Model;
 use rmp_core::env::{
     ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, Kernel, Pushes, ResidualExpert,
+    RewardWeights,
 };
 
 #[test]
@@ -32,7 +33,18 @@ fn batch_lanes_equal_single_envs_bit_for_bit() {
                 max_episode_steps: 60,
                 pushes: Pushes { probability: 0.1, impulse: [0.5, 2.0] },
                 obs_noise_std: 0.01,
-                randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
+                // With the residual expert, also the per-episode actuator limits and the
+                // action-rate term, which carry the previous action from step to step.
+                randomization: DomainRandomization {
+                    mass_frac: 0.2,
+                    inertia_frac: 0.2,
+                    actuator_frac: if residual.enabled { 0.5 } else { 0.0 },
+                },
+                reward: RewardWeights {
+                    tilt: 0.4,
+                    action_rate: if residual.enabled { 0.1 } else { 0.0 },
+                    ..RewardWeights::default()
+                },
                 ..EnvConfig::default()
             };
             let n = 11; // two groups of lanes and a tail of three

@@ -9,7 +9,11 @@ use rmp_core::{Integrator, energy, lyapunov};
 #[test]
 fn reset_info_and_steps_use_the_episode_parameters() {
     let config = EnvConfig {
-        randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
+        randomization: DomainRandomization {
+            mass_frac: 0.2,
+            inertia_frac: 0.2,
+            ..DomainRandomization::default()
+        },
         ..EnvConfig::default()
     };
     let n = 64;

@@ -57,7 +57,11 @@ fn batch_step_and_reset_allocate_nothing() {
         max_episode_steps: 50, // many autoresets within the run
         pushes: Pushes { probability: 0.1, impulse: [0.5, 2.0] },
         obs_noise_std: 0.01,
-        randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
+        randomization: DomainRandomization {
+            mass_frac: 0.2,
+            inertia_frac: 0.2,
+            ..DomainRandomization::default()
+        },
         ..EnvConfig::default()
     };
     for (mode, kernel) in [AutoresetMode::NextStep, AutoresetMode::SameStep]

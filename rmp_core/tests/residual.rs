@@ -13,7 +13,11 @@ fn noisy(residual: ResidualExpert) -> EnvConfig {
         max_episode_steps: 80,
         pushes: Pushes { probability: 0.05, impulse: [0.5, 2.0] },
         obs_noise_std: 0.01,
-        randomization: DomainRandomization { mass_frac: 0.2, inertia_frac: 0.2 },
+        randomization: DomainRandomization {
+            mass_frac: 0.2,
+            inertia_frac: 0.2,
+            ..DomainRandomization::default()
+        },
         residual,
         ..EnvConfig::default()
     }

@@ -2,8 +2,8 @@
 //! expert acting through the same box.
 
 use crate::control::{Gains, theorem1};
-use crate::env::EnvConfig;
 use crate::env::observation::{ACT_DIM, decode};
+use crate::env::{ActionLimits, EnvConfig};
 use crate::model::Input;
 use nalgebra::Vector3;
 
@@ -12,10 +12,15 @@ use nalgebra::Vector3;
 /// clipped first; the clipped action is written back to `a`.
 #[inline]
 pub fn action_to_input(config: &EnvConfig, a: &mut [f32; ACT_DIM]) -> Input {
+    action_to_input_within(&config.action, a)
+}
+
+/// [`action_to_input`] for the limits `lim` (an episode's, see [`episode_limits`]).
+#[inline]
+pub fn action_to_input_within(lim: &ActionLimits, a: &mut [f32; ACT_DIM]) -> Input {
     for v in a.iter_mut() {
         *v = v.clamp(-1.0, 1.0);
     }
-    let lim = &config.action;
     let [f0, f1] = lim.f_l;
     let c = |i: usize| a[i] as f64;
     Input {
@@ -28,7 +33,12 @@ pub fn action_to_input(config: &EnvConfig, a: &mut [f32; ACT_DIM]) -> Input {
 /// The action that requests `input`, clipped to the box (so saturated inputs saturate).
 #[inline]
 pub fn input_to_action(config: &EnvConfig, input: &Input, out: &mut [f32]) {
-    let lim = &config.action;
+    input_to_action_within(&config.action, input, out)
+}
+
+/// [`input_to_action`] for the limits `lim`.
+#[inline]
+pub fn input_to_action_within(lim: &ActionLimits, input: &Input, out: &mut [f32]) {
     let [f0, f1] = lim.f_l;
     let mut a = [0f64; ACT_DIM];
     a[0] = 2.0 * (input.f_l - f0) / (f1 - f0) - 1.0;
@@ -45,11 +55,37 @@ pub fn input_to_action(config: &EnvConfig, input: &Input, out: &mut [f32]) {
 /// nominal parameters of `config`, mapped into the action box. `obs` holds rows of 32,
 /// `actions` rows of 7.
 pub fn expert_actions(config: &EnvConfig, gains: &Gains, obs: &[f32], actions: &mut [f32]) {
+    expert_actions_within(config, &config.action, gains, obs, actions)
+}
+
+/// [`expert_actions`] mapped into the box of the limits `lim`.
+fn expert_actions_within(
+    config: &EnvConfig,
+    lim: &ActionLimits,
+    gains: &Gains,
+    obs: &[f32],
+    actions: &mut [f32],
+) {
     for (o, a) in obs.chunks_exact(crate::env::OBS_DIM).zip(actions.chunks_exact_mut(ACT_DIM)) {
         let x = decode(config, o);
         let u = theorem1(&config.params, gains, &config.targets, &x);
-        input_to_action(config, &u, a);
+        input_to_action_within(lim, &u, a);
     }
+}
+
+/// The actuator limits of an episode whose limits are scaled by `scale`
+/// ([`crate::env::DomainRandomization::actuator_frac`]): `τ_max` and `u_max` times
+/// `scale`, the half-range of `f_L` about its midpoint times `scale`; the configured
+/// limits themselves when `scale` is 1.
+#[inline]
+pub fn episode_limits(config: &EnvConfig, scale: f64) -> ActionLimits {
+    let lim = config.action;
+    if scale == 1.0 {
+        return lim;
+    }
+    let [f0, f1] = lim.f_l;
+    let (mid, half) = (0.5 * (f0 + f1), 0.5 * (f1 - f0) * scale);
+    ActionLimits { f_l: [mid - half, mid + half], tau_l: lim.tau_l * scale, u_s: lim.u_s * scale }
 }
 
 /// The action an env applies for the agent's `action` on observation `obs`: the agent's
@@ -62,11 +98,24 @@ pub fn applied_action(
     obs: &[f32; crate::env::OBS_DIM],
     action: &[f32],
 ) -> [f32; ACT_DIM] {
+    applied_action_within(config, &config.action, obs, action)
+}
+
+/// [`applied_action`] in an episode with the limits `lim`: the expert maps its input
+/// into that episode's box (it saturates at the limits the env really has, as the
+/// benchmark's expert does under its saturation condition).
+#[inline]
+pub fn applied_action_within(
+    config: &EnvConfig,
+    lim: &ActionLimits,
+    obs: &[f32; crate::env::OBS_DIM],
+    action: &[f32],
+) -> [f32; ACT_DIM] {
     let mut a = [0f32; ACT_DIM];
     a.copy_from_slice(action);
     if config.residual.enabled {
         let mut expert = [0f32; ACT_DIM];
-        expert_actions(config, &config.gains, obs, &mut expert);
+        expert_actions_within(config, lim, &config.gains, obs, &mut expert);
         let k = config.residual.scale;
         for (v, e) in a.iter_mut().zip(expert) {
             *v = (f64::from(e) + k * f64::from(*v)) as f32;

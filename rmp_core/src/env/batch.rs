@@ -10,13 +10,14 @@
 use crate::bounds;
 use crate::control::lyapunov_shaping;
 use crate::env::EnvConfig;
-use crate::env::action::{action_to_input, applied_action};
+use crate::env::action::{action_to_input_within, applied_action_within, episode_limits};
 use crate::env::columns::OutputColumns;
 use crate::env::kernel::Kernel;
 use crate::env::observation::{ACT_DIM, OBS_DIM, encode};
-use crate::env::reward::{Termination, limit_reason, reward_at, success_at};
+use crate::env::reward::{Termination, action_rate_cost, limit_reason, reward_at, success_at};
 use crate::env::start::{
-    apply_push, episode_scales, sample_push, sample_start, scaled_inertial, scaled_params,
+    apply_push, episode_limit_scale, episode_scales, sample_push, sample_start, scaled_inertial,
+    scaled_params,
 };
 use crate::error::{self, Result, RmpError};
 use crate::integrator::{Integrator, rkmk4_step_of};
@@ -106,9 +107,20 @@ struct Slot {
     rng: ChaCha8Rng,
     /// Scale factors of this episode's `(m_L, m_p, J_L0, J_P0)`.
     scales: [f64; 4],
+    /// Scale of this episode's actuator limits (`randomization.actuator_frac`).
+    #[serde(default = "one")]
+    limit_scale: f64,
+    /// The clipped applied action of the episode's last step (`None` before its first):
+    /// the reference of the action-rate term.
+    #[serde(default)]
+    prev_action: Option<[f32; ACT_DIM]>,
     /// Control steps of this episode (u64: never wraps).
     steps: u64,
     done: bool,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 impl Slot {
@@ -186,6 +198,16 @@ impl Snapshot {
                 if !(slot.scales[k] >= 1.0 - frac && slot.scales[k] <= 1.0 + frac) {
                     return Err(bad(i, format!("scale {} outside 1 ± {frac}", slot.scales[k])));
                 }
+            }
+            let lf = dr.actuator_frac;
+            if !(slot.limit_scale >= 1.0 - lf && slot.limit_scale <= 1.0) {
+                return Err(bad(
+                    i,
+                    format!("actuator limit scale {} outside [1 − {lf}, 1]", slot.limit_scale),
+                ));
+            }
+            if slot.prev_action.is_some_and(|a| a.iter().any(|v| !(-1.0..=1.0).contains(v))) {
+                return Err(bad(i, "previous action outside [-1, 1]".into()));
             }
             if slot.steps > u64::from(self.config.max_episode_steps) {
                 return Err(bad(i, format!("{} steps exceed max_episode_steps", slot.steps)));
@@ -271,6 +293,7 @@ fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>, out: &mut 
         slot.rng = ChaCha8Rng::seed_from_u64(s);
     }
     slot.scales = episode_scales(config, &mut slot.rng);
+    slot.limit_scale = episode_limit_scale(config, &mut slot.rng);
     slot.state = sample_start(config, &mut slot.rng);
     start_episode(config, slot, out);
 }
@@ -278,6 +301,7 @@ fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>, out: &mut 
 fn start_episode(config: &EnvConfig, slot: &mut Slot, out: &mut EnvOutput) {
     slot.steps = 0;
     slot.done = false;
+    slot.prev_action = None;
     observe(config, &slot.state, &mut slot.rng, &mut out.obs);
     out.reward = 0.0;
     out.terminated = false;
@@ -300,8 +324,9 @@ struct Begun {
 /// on, if configured), and apply the step's push, if one comes, to `slot.state`.
 #[inline(always)]
 fn begin_advance(config: &EnvConfig, slot: &mut Slot, action: &[f32], obs: &[f32; OBS_DIM]) -> Begun {
-    let mut a = applied_action(config, obs, action);
-    let input: Input = action_to_input(config, &mut a);
+    let lim = episode_limits(config, slot.limit_scale);
+    let mut a = applied_action_within(config, &lim, obs, action);
+    let input: Input = action_to_input_within(&lim, &mut a);
     let mut pushed_finite = true;
     if let Some(j) = sample_push(config, &mut slot.rng) {
         let mut x = slot.state;
@@ -362,8 +387,14 @@ fn finish_advance(
     };
     let x = &slot.state;
     slot.steps += 1;
-    out.reward =
-        if reason == Termination::NonFinite { 0.0 } else { reward_at(config, x, m.tilt, &b.action) as f32 };
+    out.reward = if reason == Termination::NonFinite {
+        0.0
+    } else {
+        let rate =
+            slot.prev_action.map_or(0.0, |p| config.reward.action_rate * action_rate_cost(&p, &b.action));
+        (reward_at(config, x, m.tilt, &b.action) - rate) as f32
+    };
+    slot.prev_action = Some(b.action);
     out.terminated = reason != Termination::None;
     // As Gymnasium's TimeLimit: the limit step is truncated even if it also terminates.
     out.truncated = slot.steps >= u64::from(config.max_episode_steps);
@@ -623,6 +654,8 @@ impl BatchEnv {
             state: crate::scenario::paper_initial_state(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             scales: [1.0; 4],
+            limit_scale: 1.0,
+            prev_action: None,
             steps: 0,
             done: false,
         };
@@ -727,6 +760,11 @@ impl BatchEnv {
         self.slots[i].steps
     }
 
+    /// The actuator limits of env `i`'s current episode (`randomization.actuator_frac`).
+    pub fn episode_limits(&self, i: usize) -> crate::env::ActionLimits {
+        episode_limits(&self.config, self.slots[i].limit_scale)
+    }
+
     /// The physical parameters of env `i`'s current episode.
     pub fn episode_params(&self, i: usize) -> Params {
         self.slots[i].params(&self.config.params)
@@ -773,6 +811,7 @@ impl BatchEnv {
         let slot = &mut self.slots[i];
         slot.state = *state;
         slot.scales = [1.0; 4];
+        slot.limit_scale = 1.0;
         start_episode(&self.config, slot, &mut self.outputs[i]);
         Ok(())
     }

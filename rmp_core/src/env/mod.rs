@@ -18,12 +18,15 @@ pub mod reward;
 pub mod spec;
 pub mod start;
 
-pub use action::{action_to_input, applied_action, expert_actions, input_to_action};
+pub use action::{
+    action_to_input, action_to_input_within, applied_action, applied_action_within, episode_limits,
+    expert_actions, input_to_action, input_to_action_within,
+};
 pub use batch::{AutoresetMode, BatchEnv, EnvOutput, StepInfo};
 pub use columns::{FinalColumns, InfoColumns, OutputColumns};
 pub use kernel::Kernel;
 pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
-pub use reward::{Termination, is_success, reward, termination};
+pub use reward::{Termination, action_rate_cost, is_success, reward, termination};
 pub use spec::{
     ActionLimits, DomainRandomization, EnvConfig, Pushes, ResidualExpert, RewardWeights, StartDistribution,
     SuccessCriteria,

@@ -99,6 +99,15 @@ pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32;
         - w.effort * effort.min(1.0)
 }
 
+/// The action-rate cost `min(1, ‖a − a_prev‖² / 7)` of two consecutive clipped actions
+/// (weighted by [`crate::env::RewardWeights::action_rate`]; the batch subtracts it from
+/// [`reward`], which has no memory of the previous action).
+#[inline]
+pub fn action_rate_cost(prev: &[f32; 7], action: &[f32; 7]) -> f64 {
+    let d2: f64 = prev.iter().zip(action).map(|(p, a)| (f64::from(*a) - f64::from(*p)).powi(2)).sum();
+    (d2 / 7.0).min(1.0)
+}
+
 /// The action components the effort term charges: all seven, or the leg force and
 /// ankle torque alone when the proof masses are fixed (their forces do nothing).
 #[inline]

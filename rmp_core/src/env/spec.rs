@@ -84,6 +84,11 @@ pub struct DomainRandomization {
     pub mass_frac: f64,
     /// `J_L0` and `J_P0` are each scaled by `1 + U(−inertia_frac, inertia_frac)`.
     pub inertia_frac: f64,
+    /// The actuator limits of an episode are scaled by `1 − U(0, actuator_frac)`
+    /// (dimensionless): every `τ_max,i`, `u_max,i` and the half-range of `f_L` about its
+    /// midpoint; at most 0.5, limits down to half (the benchmark's saturation condition).
+    /// The action box stays `[-1, 1]^7`: an action means less force in a weaker episode.
+    pub actuator_frac: f64,
 }
 
 /// Random pushes: horizontal impulses applied at the CoM.
@@ -111,6 +116,10 @@ pub struct RewardWeights {
     pub velocity: f64,
     /// Weight of the effort term `‖a‖² / 7` (clipped action).
     pub effort: f64,
+    /// Weight of the action-rate term `min(1, ‖a_k − a_{k−1}‖² / 7)` (clipped applied
+    /// actions of consecutive steps; none at an episode's first step): 0 by default, a
+    /// cost of chatter when set.
+    pub action_rate: f64,
     /// Scale of the leg-length error (m).
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
@@ -119,7 +128,16 @@ pub struct RewardWeights {
 
 impl Default for RewardWeights {
     fn default() -> Self {
-        Self { tilt: 0.5, rho: 0.1, s: 0.1, velocity: 0.15, effort: 0.15, rho_scale: 0.05, s_scale: 0.03 }
+        Self {
+            tilt: 0.5,
+            rho: 0.1,
+            s: 0.1,
+            velocity: 0.15,
+            effort: 0.15,
+            action_rate: 0.0,
+            rho_scale: 0.05,
+            s_scale: 0.03,
+        }
     }
 }
 
@@ -296,6 +314,7 @@ impl EnvConfig {
         }
         error::in_range("randomization.mass_frac", self.randomization.mass_frac, 0.0, 0.9)?;
         error::in_range("randomization.inertia_frac", self.randomization.inertia_frac, 0.0, 0.9)?;
+        error::in_range("randomization.actuator_frac", self.randomization.actuator_frac, 0.0, 0.5)?;
         error::in_range("pushes.probability", self.pushes.probability, 0.0, 1.0)?;
         let [i0, i1] = self.pushes.impulse;
         nonneg("pushes.impulse", i0)?;
@@ -313,10 +332,11 @@ impl EnvConfig {
             ("reward.s", r.s),
             ("reward.velocity", r.velocity),
             ("reward.effort", r.effort),
+            ("reward.action_rate", r.action_rate),
         ] {
             nonneg(f, v)?;
         }
-        if r.tilt + r.rho + r.s + r.velocity + r.effort > 1.0 + 1e-12 {
+        if r.tilt + r.rho + r.s + r.velocity + r.effort + r.action_rate > 1.0 + 1e-12 {
             return Err(RmpError::Invalid {
                 field: "reward".into(),
                 why: "weights must sum to at most 1 (reward in [0, 1])".into(),

@@ -49,6 +49,14 @@ pub fn episode_scales(config: &EnvConfig, rng: &mut ChaCha8Rng) -> [f64; 4] {
     }
 }
 
+/// The actuator-limit scale of one episode: 1, or `1 − U(0, actuator_frac)` per
+/// [`crate::env::DomainRandomization::actuator_frac`] (drawn after [`episode_scales`],
+/// and only when the fraction is positive, so that other configurations draw as before).
+pub fn episode_limit_scale(config: &EnvConfig, rng: &mut ChaCha8Rng) -> f64 {
+    let frac = config.randomization.actuator_frac;
+    if frac > 0.0 { 1.0 - rng.random_range(0.0..=frac) } else { 1.0 }
+}
+
 /// The parameters of an episode with [`episode_scales`] `scales`. The batch's hot path
 /// applies the same rule to the inertial parameters alone (`scaled_inertial`, tested
 /// equal), without building the whole `Params`.
