@@ -2,6 +2,7 @@
 
     python -m training.train --config training/configs/ppo.yml --seed 0
     python -m training.train --seed 0 --ship   # also copy the result to training/policies
+    python -m training.train --config training/configs/ppo_robust.yml --seed 0 --ship ppo_robust
 
     python -m training.train --config training/configs/ppo_fast.yml --seed 0 --stop-at 0.95
 
@@ -39,7 +40,6 @@ from rmp_gym.sb3 import RMPVecEnv
 from training.common import (
     DEFAULT_CONFIG,
     SHIPPED_MODEL,
-    SHIPPED_VECNORM,
     load_config,
     policy_kwargs,
 )
@@ -96,6 +96,31 @@ class TimedEval(EvalCallback):
 def time_to(curve: list[dict[str, float]], target: float) -> dict[str, float] | None:
     """The first evaluation at or above ``target`` success, or ``None``."""
     return next((c for c in curve if c["success"] >= target), None)
+
+
+def ship(run_dir: Path, name: str, meta: dict, summary: dict) -> Path:
+    """Copy a run to ``training/policies/<name>.zip``, ``<name>_vecnormalize.pkl``,
+    ``<name>.yml`` (the algorithm, the recipe and the ``env_kwargs`` that rebuild its env,
+    with the run's metadata) and ``<name>_summary.json``."""
+    dest = SHIPPED_MODEL.parent
+    dest.mkdir(parents=True, exist_ok=True)
+    shutil.copy(run_dir / "model.zip", dest / f"{name}.zip")
+    shutil.copy(run_dir / "vecnormalize.pkl", dest / f"{name}_vecnormalize.pkl")
+    cfg = meta["config"]
+    card = {
+        "name": name,
+        "algo": "ppo",
+        "env_id": meta["env_id"],
+        "seed": meta["seed"],
+        "n_envs": cfg["n_envs"],
+        "hyperparams": cfg["hyperparams"],
+        "env_kwargs": cfg.get("env_kwargs", {}),
+        **meta,
+    }
+    (dest / f"{name}.yml").write_text(yaml.safe_dump(card, sort_keys=False))
+    (dest / f"{name}_summary.json").write_text(json.dumps(summary, indent=2))
+    print(f"shipped to {dest / name}.zip")
+    return dest / f"{name}.zip"
 
 
 def train(args: argparse.Namespace) -> Path:
@@ -174,14 +199,7 @@ def train(args: argparse.Namespace) -> Path:
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     print(f"trained {model.num_timesteps} steps in {wall:.0f} s -> {run_dir}")
     if args.ship:
-        SHIPPED_MODEL.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy(run_dir / "model.zip", SHIPPED_MODEL)
-        shutil.copy(run_dir / "vecnormalize.pkl", SHIPPED_VECNORM)
-        shutil.copy(run_dir / "config.yml", SHIPPED_MODEL.with_suffix(".yml"))
-        (SHIPPED_MODEL.parent / "ppo_rmpbalance_summary.json").write_text(
-            json.dumps(summary, indent=2)
-        )
-        print(f"shipped to {SHIPPED_MODEL}")
+        ship(run_dir, args.ship, meta, summary)
     return run_dir
 
 
@@ -200,7 +218,14 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--target", type=float, default=0.95, help="success rate of time-to-target")
     p.add_argument("--stop-at", type=float, default=None, help="stop at this eval success")
     p.add_argument("--progress", action="store_true", help="show a progress bar")
-    p.add_argument("--ship", action="store_true", help="copy the result to training/policies")
+    p.add_argument(
+        "--ship",
+        nargs="?",
+        const=SHIPPED_MODEL.stem,
+        default=None,
+        metavar="NAME",
+        help=f"copy the result to training/policies/NAME.* (default {SHIPPED_MODEL.stem})",
+    )
     args = p.parse_args(argv)
     args.argv = argv
     train(args)

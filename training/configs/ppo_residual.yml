@@ -1,0 +1,44 @@
+# ppo_residual: the fast recipe on the residual-expert env (issue 9, section 3): the
+# env applies clip(a_T1(o) + 0.5 a, −1, 1), Theorem 1 with the tuned gains of
+# training/configs/theorem1_tuned.yml on the observation, plus half the agent's action;
+# on the robust training distribution of ppo_robust.yml. A zero policy is the tuned
+# expert, so training starts from Theorem 1's success and learns a correction.
+#   python -m training.train --config training/configs/ppo_residual.yml --seed 0 --ship ppo_residual
+RMPBalance-v0:
+  n_envs: 512
+  n_timesteps: 10000000
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
+  env_kwargs:
+    residual: {enabled: true, scale: 0.5}
+    gains:
+      k: 45.5
+      gamma: 9.899494936611665
+      l_omega: [[7.84, 0.0, 0.0], [0.0, 11.76, 0.0], [0.0, 0.0, 15.68]]
+      a: [19.2, 24.0, 28.8]
+      p: [[4.4, -0.8, 0.4], [-0.8, 4.8, 1.2], [0.4, 1.2, 5.2]]
+      g: [[0.84, 0.0, 0.0], [0.0, 0.84, 0.0], [0.0, 0.0, 0.84]]
+      phi: linear
+    randomization: {mass_frac: 0.2, inertia_frac: 0.2, actuator_frac: 0.5}
+    pushes: {probability: 0.01, impulse: [0.0, 1.5]}
+    obs_noise_std: 0.02
+    reward: {tilt: 0.4, action_rate: 0.1}
+  eval_freq: 327680       # environment steps between evaluations (10 rollouts)
+  n_eval_episodes: 32
+  checkpoint_freq: 0      # none: the run keeps its final and best models
+  hyperparams:
+    n_steps: 64
+    batch_size: 8192
+    n_epochs: 4
+    learning_rate: 5.0e-4
+    gamma: 0.99
+    gae_lambda: 0.95
+    clip_range: 0.2
+    ent_coef: 0.0
+    vf_coef: 0.5
+    max_grad_norm: 0.5
+    policy_kwargs:
+      log_std_init: -2.0
+      ortho_init: true
+      net_arch: {pi: [64, 64], vf: [64, 64]}
+      activation_fn: tanh
