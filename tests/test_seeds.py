@@ -1,0 +1,65 @@
+"""training.seeds: the statistics over seeds computed from a scores file (IQM with
+bootstrap intervals, probability of improvement, performance profile, the median seed),
+on scores made here whose answers are known."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rliable")
+
+from training import seeds
+
+CONDS = ["nominal", "noise"]
+
+
+def _scores(learned: list[list[float]], baseline: list[list[float]]) -> dict:
+    def runs(rows: list[list[float]]) -> dict:
+        return {
+            str(k): {c: {"success": v, "return": v} for c, v in zip(CONDS, row, strict=True)}
+            for k, row in enumerate(rows)
+        }
+
+    return {
+        "conditions": CONDS,
+        "episodes": 10,
+        "command": "test",
+        "methods": {
+            "ppo_x": {"kind": "learned", "runs": runs(learned)},
+            seeds.BASELINE: {"kind": "controller", "runs": runs(baseline)},
+        },
+    }
+
+
+def test_report_from_scores(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(seeds, "RESULTS", tmp_path)
+    monkeypatch.setattr(seeds, "SCORES", tmp_path / "scores.json")
+    # ppo_x: better than the baseline in every run on nominal, worse on noise.
+    learned = [[1.0, 0.1], [0.9, 0.2], [0.95, 0.0], [1.0, 0.1], [0.8, 0.3]]
+    baseline = [[0.5, 0.9], [0.6, 0.8], [0.5, 0.9], [0.4, 1.0], [0.5, 0.9]]
+    (tmp_path / "scores.json").write_text(json.dumps(_scores(learned, baseline)))
+    text = seeds.report(reps=200)
+    # IQM of the 10 values of ppo_x: the mean of the middle 5 of the sorted values.
+    vals = np.sort(np.array(learned).ravel())
+    iqm = vals[2:8].mean() if len(vals) % 4 else vals[len(vals) // 4 : -len(vals) // 4].mean()
+    from rliable import metrics
+
+    assert abs(metrics.aggregate_iqm(np.array(learned)) - iqm) < 0.05
+    assert f"{100 * metrics.aggregate_iqm(np.array(learned)):.1f} %" in text
+    # Probability of improvement: 1 on nominal (every run beats every run), 0 on noise.
+    row = next(line for line in text.splitlines() if line.startswith("| ppo_x | 1.00"))
+    assert "| 0.00 [" in row
+    assert (tmp_path / "performance_profile.png").stat().st_size > 1000
+    # The median seed by mean success: seed means 0.55, 0.55, 0.475, 0.55, 0.55 → a 0.55.
+    med = seeds.median_seed(_scores(learned, baseline), "ppo_x")
+    assert np.mean(learned[med]) == pytest.approx(0.55)
+    assert f"seed {med} (median, shipped)" in text
+
+
+def test_median_seed_is_not_the_best() -> None:
+    learned = [[0.1, 0.1], [0.9, 0.9], [0.5, 0.5]]
+    assert seeds.median_seed(_scores(learned, learned), "ppo_x") == 2
