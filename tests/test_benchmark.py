@@ -66,3 +66,15 @@ def test_shipped_policy_nominal_success():
     rate = float(ep.success.mean())
     print(f"shipped PPO nominal success: {rate:.3f} over {N_NOMINAL} episodes")
     assert rate >= SHIPPED_NOMINAL_SUCCESS - _margin(SHIPPED_NOMINAL_SUCCESS, N_NOMINAL)
+
+
+def test_residual_policy_rows_are_of_the_applied_action():
+    """A policy acting through the residual expert is run on residual envs: a zero
+    correction gives exactly the expert's episodes, effort and chatter included."""
+    zero = ZeroPolicy()
+    zero.env_overrides = {"residual": {"enabled": True, "scale": 1.0}}
+    noisy = {"obs_noise_std": 0.02}
+    resid, _ = run_episodes(zero, noisy, 8, 0, False)
+    expert, _ = run_episodes(benchmark.Theorem1Policy, noisy, 8, 0, False)
+    for field in ("success", "ret", "effort", "chatter", "peak_tau", "settle_s"):
+        np.testing.assert_array_equal(getattr(resid, field), getattr(expert, field), field)

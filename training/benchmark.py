@@ -48,6 +48,21 @@ def tuned_gains() -> dict[str, Any] | None:
     return yaml.safe_load(TUNED_GAINS.read_text())["gains"]
 
 
+#: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row.
+SHIPPED_METHODS = ("ppo_robust", "ppo_residual")
+
+
+def shipped_method(name: str) -> LearnedPolicy:
+    """``training/policies/<name>.*``, acting through the env options its card records
+    (the residual expert and its gains), not through its training distribution."""
+    base = SHIPPED_MODEL.parent
+    pol = LearnedPolicy(base / f"{name}.zip", base / f"{name}_vecnormalize.pkl")
+    card = yaml.safe_load((base / f"{name}.yml").read_text())
+    kw = card.get("env_kwargs") or {}
+    pol.env_overrides = {k: kw[k] for k in ("residual", "gains") if k in kw}
+    return pol
+
+
 def make_policies(args: argparse.Namespace) -> dict[str, Any]:
     policies: dict[str, Any] = {}
     model = Path(args.model) if args.model else SHIPPED_MODEL
@@ -56,6 +71,11 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
         policies["ppo"] = LearnedPolicy(model, vn)
     else:
         print(f"note: no PPO model at {model}; benchmarking the controllers only")
+    if not args.model:
+        for name in SHIPPED_METHODS:
+            path = SHIPPED_MODEL.parent / f"{name}.zip"
+            if path.exists():
+                policies[name] = shipped_method(name)
     policies["theorem1_paper"] = Theorem1Policy  # built per condition, see resolve()
     tuned = tuned_gains()
     if tuned is not None:
@@ -74,6 +94,11 @@ def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
 def physical_inputs(config: dict[str, Any], actions: np.ndarray) -> np.ndarray:
     """The inputs ``(f_L, τ_L, u_s)`` that actions command: the core's own mapping."""
     return _rmp_gym.actions_to_inputs(np.ascontiguousarray(actions, np.float32), dumps(config))
+
+
+def residual_sum(expert: np.ndarray, actions: np.ndarray, scale: float) -> np.ndarray:
+    """The residual env's action before clipping, as the core computes it (in float64)."""
+    return (expert.astype(np.float64) + scale * actions.astype(np.float64)).astype(np.float32)
 
 
 @dataclass
@@ -103,6 +128,8 @@ def run_episodes(
 ) -> tuple[Episodes, dict[str, np.ndarray] | None]:
     """Run ``n`` episodes (batched) of ``policy`` under ``overrides`` from seeds
     ``seed + i``; stop each at its first termination or truncation."""
+    # A policy that acts through env options (the residual expert) brings them along.
+    overrides = {**overrides, **getattr(policy, "env_overrides", {})}
     env = RMPBalanceVectorEnv(num_envs=n, autoreset_mode="disabled", threads=threads, **overrides)
     cfg = env.config
     pol = resolve(policy, env)
@@ -114,6 +141,10 @@ def run_episodes(
     # Hover: f_L = m g with m = 6 m_p + m_L (Section 3.2.2), no torque or mass force.
     m_g = (6 * cfg["params"]["m_p"] + cfg["params"]["m_l"]) * cfg["params"]["g"]
     dt, steps = cfg["dt"], cfg["max_episode_steps"]
+    # With the residual expert on, the env applies Theorem 1's action plus the policy's
+    # (scaled): the same sum, computed here for the effort and chatter columns.
+    expert = Theorem1Policy(env) if cfg["residual"]["enabled"] else None
+    scale = cfg["residual"]["scale"]
     alive = np.ones(n, dtype=bool)
     ret, effort, peak = np.zeros(n), np.zeros(n), np.zeros(n)
     chatter, steps_alive = np.zeros(n), np.zeros(n)
@@ -125,11 +156,13 @@ def run_episodes(
     for k in range(steps):
         actions, _ = pol.predict(obs, deterministic=True)
         actions = np.asarray(actions, dtype=np.float32).reshape(n, 7)
-        u = physical_inputs(cfg, actions)
+        applied = actions if expert is None else residual_sum(expert(obs), actions, scale)
+        u = physical_inputs(cfg, applied)
         if record:
             trace["states"].append(env.states().copy())
             trace["inputs"].append(u.copy())
         obs, r, term, trunc, info = env.step(actions)
+        actions = applied  # what the env applied: effort and chatter are of it
         ret[alive] += r[alive]
         du = u.copy()
         du[:, 0] -= m_g
@@ -379,7 +412,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         w.writerows(ep_rows)
     if not args.no_plots:
         records = {}
-        for name in ("theorem1_paper", "ppo", "theorem1_tuned"):
+        for name in ("theorem1_paper", "ppo", "theorem1_tuned", *SHIPPED_METHODS):
             if name in policies:
                 _, rec = run_episodes(policies[name], {}, 1, args.seed, True, 1, record=True)
                 records[name] = rec

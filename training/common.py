@@ -44,6 +44,9 @@ class LearnedPolicy:
         from stable_baselines3 import PPO
 
         self.model = PPO.load(str(model_path), device="cpu")
+        # Env options the policy acts through (e.g. the residual expert), merged into
+        # the configuration of the envs it is evaluated on.
+        self.env_overrides: dict[str, Any] = {}
         self.obs_rms = None
         if vecnormalize_path is not None and Path(vecnormalize_path).exists():
             import pickle

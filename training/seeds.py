@@ -140,6 +140,8 @@ def _report(reps: int) -> str:
     from rliable import library as rly
     from rliable import metrics
 
+    if not SCORES.exists():
+        return f"no {SCORES}: run `python -m training.seeds evaluate` after training seeds"
     scores = json.loads(SCORES.read_text())
     conds = scores["conditions"]
     success, ret = matrices(scores, "success"), matrices(scores, "return")
