@@ -9,7 +9,7 @@
 # weight, 0.5 → 0.4, so that the weights still sum to 1 and the reward stays in [0, 1]).
 #   python -m training.train --config training/configs/ppo_robust.yml --seed 0 --ship ppo_robust
 RMPBalance-v0:
-  n_envs: 512
+  n_envs: 256
   n_timesteps: 20000000
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
@@ -18,13 +18,13 @@ RMPBalance-v0:
     pushes: {probability: 0.01, impulse: [0.0, 1.5]}
     obs_noise_std: 0.02
     reward: {tilt: 0.4, action_rate: 0.1}
-  eval_freq: 327680       # environment steps between evaluations (10 rollouts)
+  eval_freq: 327680       # environment steps between evaluations (20 rollouts)
   n_eval_episodes: 32
   checkpoint_freq: 0      # none: the run keeps its final and best models
   hyperparams:
     n_steps: 64
-    batch_size: 8192
-    n_epochs: 4
+    batch_size: 4096
+    n_epochs: 5
     learning_rate: 5.0e-4
     gamma: 0.99
     gae_lambda: 0.95
