@@ -66,22 +66,33 @@ def build(config_path: Path, env_id: str, seed: int) -> Any:
 def fps(args: argparse.Namespace) -> dict[str, Any]:
     import torch
 
-    torch.set_num_threads(args.torch_threads)
-    models = {name: build(path, args.env, 0) for name, path in RECIPES.items()}
+    models = {
+        f"{name}, {t} torch thread{'s' if t > 1 else ''}": (t, *build(path, args.env, 0))
+        for t in args.torch_threads
+        for name, path in RECIPES.items()
+    }
     chunks = {}
-    for name, (model, rollout) in models.items():
+    for name, (threads, model, rollout) in models.items():
+        torch.set_num_threads(threads)
         t0 = time.perf_counter()
         model.learn(rollout, reset_num_timesteps=False)  # warm-up: one rollout and update
         per = time.perf_counter() - t0
         chunks[name] = rollout * max(1, round(args.seconds / per))
     rates: dict[str, list[float]] = {name: [] for name in models}
     for r in range(args.repeats):
-        for name, (model, _) in models.items():
+        for name, (threads, model, _) in models.items():
+            torch.set_num_threads(threads)
             t0 = time.perf_counter()
             model.learn(chunks[name], reset_num_timesteps=False)
             rates[name].append(chunks[name] / (time.perf_counter() - t0))
             print(f"repeat {r}: {name}: {rates[name][-1]:,.0f} frames/s", flush=True)
-    base, fast = list(rates)
+    names = list(rates)
+    speedups = {}
+    for i in range(0, len(names), len(RECIPES)):
+        base, fast = names[i], names[i + 1]
+        speedups[f"{fast} / {base}"] = statistics.median(
+            f / b for f, b in zip(rates[fast], rates[base], strict=True)
+        )
     out = {
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} logical cores",
         "load_average_after": load_avg(),
@@ -91,9 +102,7 @@ def fps(args: argparse.Namespace) -> dict[str, Any]:
         "frames_per_repeat": chunks,
         "frames_per_s": rates,
         "median": {k: statistics.median(v) for k, v in rates.items()},
-        "speedup_paired_median": statistics.median(
-            f / b for f, b in zip(rates[fast], rates[base], strict=True)
-        ),
+        "speedup_paired_median": speedups,
         "command": "python -m benchmarks.ppo_recipes fps " + " ".join(args.argv),
     }
     FPS_JSON.write_text(json.dumps(out, indent=1))
@@ -158,8 +167,8 @@ def report() -> str:
         f = json.loads(FPS_JSON.read_text())
         lines += [
             f"Frames per second of PPO learning (rollouts and updates, no evaluations), "
-            f"`{f['command']}`: {f['machine']}, {f['torch_threads']} torch threads, "
-            f"{f['env_threads']} env thread, {f['repeats']} interleaved repeats. The machine "
+            f"`{f['command']}`: {f['machine']}, {f['env_threads']} env thread, "
+            f"{f['repeats']} interleaved repeats (each runs every row in turn). The machine "
             f"was shared with other jobs (load average {f['load_average_after']} after the "
             "run): absolute rates are this run's, the paired ratio is the comparison.",
             "",
@@ -168,11 +177,9 @@ def report() -> str:
         ]
         for name, rates in f["frames_per_s"].items():
             lines.append(f"| {name} | {f['frames_per_repeat'][name]:,} | {_range(rates, ',.0f')} |")
-        lines += [
-            "",
-            f"Speed-up (median of per-repeat ratios): {f['speedup_paired_median']:.2f}×",
-            "",
-        ]
+        lines += ["", "Speed-up, median of per-repeat ratios:", ""]
+        lines += [f"- {k}: {v:.2f}×" for k, v in f["speedup_paired_median"].items()]
+        lines += [""]
     if TIME_JSON.exists():
         t = json.loads(TIME_JSON.read_text())
         target = t["target"]
@@ -183,27 +190,31 @@ def report() -> str:
             f"{t['torch_threads']} torch threads, {t['env_threads']} env thread, machine shared "
             f"(load average {t['load_average_after']} after): median (range).",
             "",
-            "| seed | reached | frames | training s (evals excluded) | wall s (evals included) |",
-            "|---|---|---|---|---|",
+            "| seed | reached | frames | training s (evals excluded) | wall s (evals included) "
+            "| first ≥ 80 %: frames, training s | best success |",
+            "|---|---|---|---|---|---|---|",
         ]
         for r in t["runs"]:
             h = r["hit"]
+            c80 = next((c for c in r["curve"] if c["success"] >= 0.8), None)
+            at80 = f"{c80['timesteps']:,}, {c80['train_s']:.0f}" if c80 else "—"
+            best = max((c["success"] for c in r["curve"]), default=0.0)
+            last = r["curve"][-1]["timesteps"] if r["curve"] else 0
             if h:
                 lines.append(
                     f"| {r['seed']} | yes | {h['timesteps']:,} | {h['train_s']:.0f} | "
-                    f"{h['wall_s']:.0f} |"
+                    f"{h['wall_s']:.0f} | {at80} | {100 * best:.0f} % |"
                 )
             else:
-                last = r["curve"][-1] if r["curve"] else {"timesteps": 0, "success": 0.0}
                 lines.append(
-                    f"| {r['seed']} | no (best {100 * max(c['success'] for c in r['curve']):.0f} %"
-                    f" by {last['timesteps']:,} frames) | — | — | — |"
+                    f"| {r['seed']} | no, in {last:,} frames | — | — | — | {at80} | "
+                    f"{100 * best:.0f} % |"
                 )
         lines += [
             f"| all | {len(hits)}/{len(t['runs'])} | "
             f"{_range([h['timesteps'] for h in hits], ',.0f')} | "
             f"{_range([h['train_s'] for h in hits], '.0f')} | "
-            f"{_range([h['wall_s'] for h in hits], '.0f')} |",
+            f"{_range([h['wall_s'] for h in hits], '.0f')} | | |",
             "",
         ]
     text = "\n".join(lines)
@@ -226,9 +237,10 @@ def main(argv: list[str] | None = None) -> None:
     t.add_argument("--target", type=float, default=0.95)
     t.add_argument("--timesteps", type=int, default=None, help="cap per run")
     t.add_argument("--run-root", default="runs/time_to")
+    f.add_argument("--torch-threads", type=int, nargs="+", default=[1, 2])
+    t.add_argument("--torch-threads", type=int, default=1)
     for q in (f, t):
         q.add_argument("--env", default="RMPBalance-v0")
-        q.add_argument("--torch-threads", type=int, default=2)
     sub.add_parser("report", help="rebuild results/ppo_recipes.md from the JSON")
     args = p.parse_args(argv)
     args.argv = argv[1:]
