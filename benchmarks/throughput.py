@@ -524,6 +524,49 @@ def target_lines(
     return lines
 
 
+def sb3_only(args: argparse.Namespace) -> None:
+    """The SB3 path against the vector envs and the Rust batch, interleaved and paired."""
+    impls = {
+        CORE: bench_core,
+        VECTOR: bench_vector,
+        VECTOR_SAME: bench_vector_same_step,
+        SB3: bench_sb3,
+    }
+    results: Results = []
+    pairs: dict[tuple[int, int], float] = {}
+    sb3_pairs: dict[tuple[int, int, str], float] = {}
+    for threads in (1, 2):
+        for n in (256, KERNEL_N):
+            steps = {name: (fn(n, threads), n) for name, fn in impls.items()}
+            raw = measure_together(steps, args.repeats, args.min_time)
+            for name, rates in raw.items():
+                results.append((name, threads, n, stats(rates)))
+            pairs[(threads, n)] = paired_ratio(raw[VECTOR], raw[CORE])
+            for other in (VECTOR, VECTOR_SAME):
+                sb3_pairs[(threads, n, other)] = paired_ratio(raw[SB3], raw[other])
+            line = ", ".join(
+                f"{other}: {sb3_pairs[(threads, n, other)]:.3f}" for other in (VECTOR, VECTOR_SAME)
+            )
+            print(f"threads={threads} N={n}: SB3 / {line}", flush=True)
+    lines = [
+        f"Machine: {cpu_name()}, {os.cpu_count()} logical cores, shared with other jobs; "
+        f"`python -m benchmarks.throughput --sb3-only`, median of {args.repeats} interleaved "
+        "repeats (min–max); ratios are medians of per-repeat ratios (paired).\n",
+        "| implementation | threads | N | env-steps/s (median) | min | max |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, threads, n, (med, lo, hi) in results:
+        lines.append(f"| {name} | {threads} | {n} | {med:,.0f} | {lo:,.0f} | {hi:,.0f} |")
+    lines += ["", "| SB3 / other (paired) | threads | N | ratio |", "|---|---|---|---|"]
+    for (threads, n, other), r in sorted(sb3_pairs.items()):
+        lines.append(f"| {SB3} / {other} | {threads} | {n} | {r:.3f} |")
+    lines += ["", *target_lines(results, pairs, sb3_pairs)]
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "sb3_path.md").write_text("\n".join(lines) + "\n")
+    print((out / "sb3_path.md").read_text())
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--quick", action="store_true", help="N up to 4096, fewer repeats")
@@ -531,7 +574,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--min-time", type=float, default=0.2, help="seconds per repeat")
     p.add_argument("--out", default="results")
     p.add_argument("--ppo-steps", type=int, default=65536)
+    p.add_argument(
+        "--sb3-only",
+        action="store_true",
+        help="only the Rust batch, the vector envs and RMPVecEnv at N = 256 and 4096, "
+        "paired, into sb3_path.md (the SB3 path's 10 %% target)",
+    )
     args = p.parse_args(argv)
+    if args.sb3_only:
+        sb3_only(args)
+        return
     sizes = SIZES[:-1] if args.quick else SIZES
     repeats = 3 if args.quick else args.repeats
     impls: dict[str, Callable] = {

@@ -49,10 +49,22 @@ def _results(core1: float, core2: float, vector1: float) -> tp.Results:
 def test_targets_met_missed_and_missing():
     rows = {t: (m, ok) for t, m, ok in tp.target_rows(_results(2.5e6, 3.0e6, 2.4e6))}
     met = [ok for _, ok in rows.values()]
-    assert len(rows) == 9
-    assert met == ["yes", "no", "yes", "no", "yes", "n/a", "no", "by test", "by test"]
+    assert len(rows) == 13
+    # The four SB3-path rows have no RMPVecEnv figures here: n/a.
+    sb3 = ["n/a"] * 4
+    assert met == ["yes", "no", "yes", "no", *sb3, "yes", "n/a", "no", "by test", "by test"]
     assert rows[next(t for t in rows if "numpy" in t)][0] == "20.0×"
     assert rows[next(t for t in rows if "MuJoCo" in t)][0] == "n/a"
+
+
+def test_sb3_path_target_uses_the_paired_ratio():
+    n = tp.KERNEL_N
+    res = [*_results(2.5e6, 3.0e6, 2.4e6), (tp.SB3, 1, n, (1.0e6, 1.0, 1.0))]
+    # The medians say 58 % slower, the paired repeats 5 %: the pairs decide.
+    pairs = {(1, n, tp.VECTOR): 0.95}
+    rows = {t: (m, ok) for t, m, ok in tp.target_rows(res, None, pairs)}
+    name = f"{tp.SB3} step within 10 % of the {tp.VECTOR} step (1 thr, N = {n})"
+    assert rows[name] == ("5.0 % slower (median of paired repeats)", "yes")
 
 
 def test_sections_render():
