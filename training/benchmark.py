@@ -336,9 +336,19 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
     p.add_argument("--envelope-episodes", type=int, default=None)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--torch-threads",
+        type=int,
+        default=1,
+        help="PyTorch threads of the policies (1: more only slow small batches down on a "
+        "shared machine: 35 s against ~14 min for this benchmark under load)",
+    )
     p.add_argument("--out", default="results")
     p.add_argument("--no-plots", action="store_true")
     args = p.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     policies = make_policies(args)

@@ -1,0 +1,59 @@
+name: ppo_robust
+algo: ppo
+env_id: RMPBalance-v0
+seed: 1
+n_envs: 256
+hyperparams: &id002
+  n_steps: 64
+  batch_size: 4096
+  n_epochs: 5
+  learning_rate: 0.0005
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  policy_kwargs:
+    log_std_init: -1.0
+    ortho_init: true
+    net_arch:
+      pi:
+      - 64
+      - 64
+      vf:
+      - 64
+      - 64
+    activation_fn: tanh
+env_kwargs: &id001
+  randomization:
+    mass_frac: 0.2
+    inertia_frac: 0.2
+    actuator_frac: 0.5
+  pushes:
+    probability: 0.01
+    impulse:
+    - 0.0
+    - 1.5
+  obs_noise_std: 0.02
+  reward:
+    tilt: 0.4
+    action_rate: 0.1
+config:
+  n_envs: 256
+  n_timesteps: 2000000
+  policy: MlpPolicy
+  normalize:
+    norm_obs: true
+    norm_reward: true
+    clip_obs: 10.0
+  env_kwargs: *id001
+  eval_freq: 327680
+  n_eval_episodes: 32
+  checkpoint_freq: 0
+  hyperparams: *id002
+rmp_gym_version: 0.1.0
+python: 3.11.7
+torch: 2.15.0+cu132
+command: python -m training.train --config training/configs/ppo_robust.yml --seed
+  1 --timesteps 2000000 --run-dir runs/seeds/ppo_robust_seed1
