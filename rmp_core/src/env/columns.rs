@@ -69,6 +69,7 @@ impl InfoColumns {
                 try_vec("num_envs", n, 0.0)?,
                 try_vec("num_envs", n, 0.0)?,
                 try_vec("num_envs", n, 0.0)?,
+                try_vec("num_envs", n, 0.0)?,
             ],
         })
     }
@@ -179,7 +180,7 @@ impl<'a> InfoMut<'a> {
         let (e0, e1) = self.energy.split_at_mut(k);
         let (s0, s1) = self.is_success.split_at_mut(k);
         let (r0, r1) = self.reason.split_at_mut(k);
-        let [a, b, c, d, e, f] = self.reward_terms.map(|t| t.split_at_mut(k));
+        let [a, b, c, d, e, f, g] = self.reward_terms.map(|t| t.split_at_mut(k));
         (
             Self {
                 tilt_deg: t0,
@@ -187,7 +188,7 @@ impl<'a> InfoMut<'a> {
                 energy: e0,
                 is_success: s0,
                 reason: r0,
-                reward_terms: [a.0, b.0, c.0, d.0, e.0, f.0],
+                reward_terms: [a.0, b.0, c.0, d.0, e.0, f.0, g.0],
             },
             Self {
                 tilt_deg: t1,
@@ -195,7 +196,7 @@ impl<'a> InfoMut<'a> {
                 energy: e1,
                 is_success: s1,
                 reason: r1,
-                reward_terms: [a.1, b.1, c.1, d.1, e.1, f.1],
+                reward_terms: [a.1, b.1, c.1, d.1, e.1, f.1, g.1],
             },
         )
     }

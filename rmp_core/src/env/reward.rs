@@ -89,7 +89,7 @@ pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32;
 
 /// The reward's terms (`info["reward_terms"]`): the constant `alive = 1` and, for each
 /// weight of [`crate::env::RewardWeights`], its contribution `−w_k c_k ≤ 0`, so that the
-/// reward is their sum, `r = alive + tilt + rho + s + velocity + effort`, as Gymnasium's
+/// reward is their sum, `r = alive + tilt + rho + s + velocity + effort + action_rate`, as Gymnasium's
 /// MuJoCo envs report `reward_survive`, `reward_ctrl`, ... A step that reports no reward
 /// (a reset, a non-finite step) has all terms zero ([`RewardTerms::ZERO`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -107,20 +107,27 @@ pub struct RewardTerms {
     pub velocity: f64,
     /// `−w_effort c_effort`.
     pub effort: f64,
+    /// `−w_action_rate c_rate` ([`action_rate_cost`] of this step's and the previous
+    /// step's actions; zero on an episode's first step, and in [`reward_terms`], which
+    /// has no memory of the previous action).
+    #[serde(default)]
+    pub action_rate: f64,
 }
 
 impl RewardTerms {
     /// Number of terms.
-    pub const COUNT: usize = 6;
+    pub const COUNT: usize = 7;
     /// The terms' names, in the order of [`RewardTerms::values`].
-    pub const NAMES: [&'static str; Self::COUNT] = ["alive", "tilt", "rho", "s", "velocity", "effort"];
+    pub const NAMES: [&'static str; Self::COUNT] =
+        ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate"];
     /// All terms zero: no reward.
-    pub const ZERO: Self = Self { alive: 0.0, tilt: 0.0, rho: 0.0, s: 0.0, velocity: 0.0, effort: 0.0 };
+    pub const ZERO: Self =
+        Self { alive: 0.0, tilt: 0.0, rho: 0.0, s: 0.0, velocity: 0.0, effort: 0.0, action_rate: 0.0 };
 
     /// The terms in the order of [`RewardTerms::NAMES`].
     #[inline]
     pub fn values(&self) -> [f64; Self::COUNT] {
-        [self.alive, self.tilt, self.rho, self.s, self.velocity, self.effort]
+        [self.alive, self.tilt, self.rho, self.s, self.velocity, self.effort, self.action_rate]
     }
 
     /// The reward: the terms summed from the left, in the order of
@@ -170,7 +177,17 @@ pub(crate) fn reward_terms_at(config: &EnvConfig, x: &State, tilt: f64, action: 
         s: -(w.s * ds.min(1.0)),
         velocity: -(w.velocity * motion.min(1.0)),
         effort: -(w.effort * effort.min(1.0)),
+        action_rate: 0.0,
     }
+}
+
+/// The action-rate cost `min(1, ‖a − a_prev‖² / 7)` of two consecutive clipped actions
+/// (weighted by [`crate::env::RewardWeights::action_rate`]; the batch subtracts it from
+/// [`reward`], which has no memory of the previous action).
+#[inline]
+pub fn action_rate_cost(prev: &[f32; 7], action: &[f32; 7]) -> f64 {
+    let d2: f64 = prev.iter().zip(action).map(|(p, a)| (f64::from(*a) - f64::from(*p)).powi(2)).sum();
+    (d2 / 7.0).min(1.0)
 }
 
 /// The action components the effort term charges: all seven, or the leg force and

@@ -101,6 +101,11 @@ pub struct DomainRandomization {
     pub mass_frac: f64,
     /// `J_L0` and `J_P0` are each scaled by `1 + U(−inertia_frac, inertia_frac)`.
     pub inertia_frac: f64,
+    /// The actuator limits of an episode are scaled by `1 − U(0, actuator_frac)`
+    /// (dimensionless): every `τ_max,i`, `u_max,i` and the half-range of `f_L` about its
+    /// midpoint; at most 0.5, limits down to half (the benchmark's saturation condition).
+    /// The action box stays `[-1, 1]^7`: an action means less force in a weaker episode.
+    pub actuator_frac: f64,
 }
 
 /// Random pushes: horizontal impulses applied at the CoM.
@@ -128,6 +133,10 @@ pub struct RewardWeights {
     pub velocity: f64,
     /// Weight of the effort term `‖a‖² / 7` (clipped action).
     pub effort: f64,
+    /// Weight of the action-rate term `min(1, ‖a_k − a_{k−1}‖² / 7)` (clipped applied
+    /// actions of consecutive steps; none at an episode's first step): 0 by default, a
+    /// cost of chatter when set.
+    pub action_rate: f64,
     /// Scale of the leg-length error (m).
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
@@ -145,6 +154,7 @@ impl Default for RewardWeights {
             s: 0.1,
             velocity: 0.15,
             effort: 0.15,
+            action_rate: 0.0,
             rho_scale: 0.05,
             s_scale: 0.03,
             tilt_scale_deg: 90.0,
@@ -167,6 +177,30 @@ pub struct SuccessCriteria {
 impl Default for SuccessCriteria {
     fn default() -> Self {
         Self { tilt_deg: 2.0, omega_l: 0.1, rho_error: 0.02 }
+    }
+}
+
+/// The residual-expert option: the agent's action is added to Theorem 1's before the sum
+/// is clipped to the box, `a = clip(a_T1(o) + scale · a_agent, −1, 1)`.
+///
+/// `a_T1(o)` is the action of Theorem 1 ([`crate::env::expert_actions`]) on the
+/// observation `o` the agent acted on (noise and all, as the benchmark's expert acts),
+/// with the nominal [`EnvConfig::params`] and [`EnvConfig::gains`], mapped into the box as
+/// the expert policy applies it. A zero action is then exactly the expert policy; the
+/// reward's effort term and the benchmark see the applied (summed, clipped) action.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ResidualExpert {
+    /// Add Theorem 1's action to the agent's (off by default).
+    pub enabled: bool,
+    /// Factor of the agent's action (dimensionless), at most 2: enough to reach any action
+    /// of the box from any action of the expert.
+    pub scale: f64,
+}
+
+impl Default for ResidualExpert {
+    fn default() -> Self {
+        Self { enabled: false, scale: 1.0 }
     }
 }
 
@@ -208,9 +242,11 @@ pub struct EnvConfig {
     pub reward: RewardWeights,
     /// Success criteria.
     pub success: SuccessCriteria,
-    /// Theorem 1 gains: those of the Lyapunov value reported in `info`, and of the
-    /// default expert.
+    /// Theorem 1 gains: those of the Lyapunov value reported in `info`, of the
+    /// default expert and of the residual expert.
     pub gains: Gains,
+    /// The residual-expert option (off by default).
+    pub residual: ResidualExpert,
 }
 
 impl Default for EnvConfig {
@@ -232,6 +268,7 @@ impl Default for EnvConfig {
             reward: RewardWeights::default(),
             success: SuccessCriteria::default(),
             gains: Gains::default(),
+            residual: ResidualExpert::default(),
         }
     }
 }
@@ -377,6 +414,7 @@ impl EnvConfig {
         }
         error::in_range("randomization.mass_frac", self.randomization.mass_frac, 0.0, 0.9)?;
         error::in_range("randomization.inertia_frac", self.randomization.inertia_frac, 0.0, 0.9)?;
+        error::in_range("randomization.actuator_frac", self.randomization.actuator_frac, 0.0, 0.5)?;
         error::in_range("pushes.probability", self.pushes.probability, 0.0, 1.0)?;
         let [i0, i1] = self.pushes.impulse;
         nonneg("pushes.impulse", i0)?;
@@ -394,10 +432,11 @@ impl EnvConfig {
             ("reward.s", r.s),
             ("reward.velocity", r.velocity),
             ("reward.effort", r.effort),
+            ("reward.action_rate", r.action_rate),
         ] {
             nonneg(f, v)?;
         }
-        if r.tilt + r.rho + r.s + r.velocity + r.effort > 1.0 + 1e-12 {
+        if r.tilt + r.rho + r.s + r.velocity + r.effort + r.action_rate > 1.0 + 1e-12 {
             return Err(RmpError::Invalid {
                 field: "reward".into(),
                 why: "weights must sum to at most 1 (reward in [0, 1])".into(),
@@ -409,6 +448,7 @@ impl EnvConfig {
         error::positive("success.tilt_deg", self.success.tilt_deg)?;
         error::positive("success.omega_l", self.success.omega_l)?;
         error::positive("success.rho_error", self.success.rho_error)?;
+        error::in_range("residual.scale", self.residual.scale, 0.0, 2.0)?;
         self.gains.validate()
     }
 
