@@ -201,7 +201,7 @@ def second_rest_state() -> dict[str, Any]:
         "hessian_so3": np.linalg.eigvalsh(h_so3),
         "two_dof_V0": float(run2["lyapunov"][0]),
         "two_dof_V60": float(run2["lyapunov"][-1]),
-        "two_dof_R60": run2["states"][-1][2:11].reshape(3, 3),
+        "two_dof_R60": run2["states"][-1][physics.STATE_SLICES["r_l"]].reshape(3, 3),
         "full_V0": float(runf["lyapunov"][0]),
         "full_V60": float(runf["lyapunov"][-1]),
         "trace_a": a1 + a2 + a3,

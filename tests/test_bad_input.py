@@ -292,10 +292,11 @@ def _bad_states() -> list[tuple[np.ndarray, str]]:
     good = physics.paper_initial_state().to_array()
     cases = []
     x = good.copy()
-    x[2:11] *= 1.1
+    x[physics.STATE_SLICES["r_l"]] *= 1.1
     cases.append((x, "state.r_l"))
     x = good.copy()
-    x[14:23] = -x[14:23]  # det −1
+    r_pl = physics.STATE_SLICES["r_pl"]
+    x[r_pl] = -x[r_pl]  # det −1
     cases.append((x, "state.r_pl"))
     x = good.copy()
     x[0] = p["rho_max"] + 0.1

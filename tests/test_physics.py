@@ -42,6 +42,26 @@ def test_state_round_trip_and_properties() -> None:
     assert physics.energy(d) == physics.energy(physics.State(**d))
 
 
+def test_state_layout_is_the_documented_one() -> None:
+    """The core's layout, exported once (``STATE_SLICES``), is the one the docs give, and
+    ``physics.State`` has exactly its fields, in its order."""
+    assert physics.STATE_SLICES == {
+        "rho": slice(0, 1),
+        "rho_dot": slice(1, 2),
+        "r_l": slice(2, 11),
+        "omega_l": slice(11, 14),
+        "r_pl": slice(14, 23),
+        "omega_pl": slice(23, 26),
+        "s": slice(26, 29),
+        "s_dot": slice(29, 32),
+    }
+    assert list(physics.State.__dataclass_fields__) == list(physics.STATE_SLICES)
+    x = _moving_state()
+    a = x.to_array()
+    np.testing.assert_array_equal(a[2:11], x.r_l.ravel())  # row-major
+    np.testing.assert_array_equal(a[23:26], x.omega_pl)
+
+
 def test_api_smoke() -> None:
     x = _moving_state()
     u = np.array([27.0, 0.5, -0.3, 0.1, 0.2, -0.1, 0.05])

@@ -15,7 +15,9 @@ def test_render_takes_a_state() -> None:
     x = physics.paper_initial_state()
     a = x.to_array()
     r = RMPRenderer(64, 48)
-    parts = r.render(a[0], a[2:11].reshape(3, 3), a[14:23].reshape(3, 3), a[26:29])
+    sl = physics.STATE_SLICES
+    r_l, r_pl = a[sl["r_l"]].reshape(3, 3), a[sl["r_pl"]].reshape(3, 3)
+    parts = r.render(a[sl["rho"]][0], r_l, r_pl, a[sl["s"]])
     np.testing.assert_array_equal(r.render(x), parts)
     np.testing.assert_array_equal(r.render(a), parts)
     assert parts.shape == (48, 64, 3) and parts.dtype == np.uint8

@@ -13,6 +13,7 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
+from rmp_gym.physics import STATE_SLICES
 
 NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate"]
 # The reward is rounded to float32; the terms are the float64 values it was rounded from.
@@ -25,10 +26,11 @@ def numpy_terms(
     """The terms of the env's reward for state ``x`` after the step and the action
     (``prev``: the episode's previous action, ``None`` at its first step)."""
     w, t = config["reward"], config["targets"]
-    r_l = x[2:11].reshape(3, 3)
+    f = {k: x[v] for k, v in STATE_SLICES.items()}
+    r_l = f["r_l"].reshape(3, 3)
     tilt = np.arctan2(np.hypot(r_l[0, 2], r_l[1, 2]), -r_l[2, 2])
-    rho, rho_dot = x[0], x[1]
-    omega_l, omega_pl, s, s_dot = x[11:14], x[23:26], x[26:29], x[29:32]
+    rho, rho_dot = f["rho"][0], f["rho_dot"][0]
+    omega_l, omega_pl, s, s_dot = f["omega_l"], f["omega_pl"], f["s"], f["s_dot"]
     a = np.clip(action.astype(np.float64), -1.0, 1.0)
     rate = 0.0
     if prev is not None:

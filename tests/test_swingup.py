@@ -41,13 +41,14 @@ def _at_rest(r_l: np.ndarray) -> np.ndarray:
     """A state at rest with leg attitude ``r_l``, on the targets ρ_e and s_e."""
     t = preset_config("swing_up")["targets"]
     x = physics.paper_initial_state().to_array().copy()
-    x[0], x[1] = t["rho_e"], 0.0
-    x[2:11] = r_l.ravel()
-    x[11:14] = 0.0
-    x[14:23] = np.eye(3).ravel()
-    x[23:26] = 0.0
-    x[26:29] = t["s_e"]
-    x[29:32] = 0.0
+    sl = physics.STATE_SLICES
+    x[sl["rho"]], x[sl["rho_dot"]] = t["rho_e"], 0.0
+    x[sl["r_l"]] = r_l.ravel()
+    x[sl["omega_l"]] = 0.0
+    x[sl["r_pl"]] = np.eye(3).ravel()
+    x[sl["omega_pl"]] = 0.0
+    x[sl["s"]] = t["s_e"]
+    x[sl["s_dot"]] = 0.0
     return x
 
 

@@ -35,7 +35,7 @@
 //!   `total_mass` in every `derivative_of`), so the executed count can be a few per cent
 //!   lower; it never adds operations (no contraction into FMA, no reassociation).
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use num_traits::{One, Zero};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -216,31 +216,11 @@ impl Add for Counts {
 }
 
 fn counted_state(x: &State) -> StateOf<Counted> {
-    let v = |v: &Vector3<f64>| v.map(Counted);
-    let m = |m: &Matrix3<f64>| m.map(Counted);
-    StateOf {
-        rho: Counted(x.rho),
-        rho_dot: Counted(x.rho_dot),
-        r_l: m(&x.r_l),
-        omega_l: v(&x.omega_l),
-        r_pl: m(&x.r_pl),
-        omega_pl: v(&x.omega_pl),
-        s: v(&x.s),
-        s_dot: v(&x.s_dot),
-    }
+    x.map(|v| Counted(*v))
 }
 
-fn bits(x: &StateOf<Counted>) -> Vec<u64> {
-    [x.rho, x.rho_dot]
-        .iter()
-        .chain(x.r_l.iter())
-        .chain(x.omega_l.iter())
-        .chain(x.r_pl.iter())
-        .chain(x.omega_pl.iter())
-        .chain(x.s.iter())
-        .chain(x.s_dot.iter())
-        .map(|v| v.0.to_bits())
-        .collect()
+fn bits(x: &StateOf<Counted>) -> [u64; State::LEN] {
+    x.map(|v| v.0).to_array().map(f64::to_bits)
 }
 
 /// The counts of one `derivative_of` call and of each substep of one env-step from `x`

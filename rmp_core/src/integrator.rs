@@ -10,7 +10,7 @@
 use crate::lanes::Real;
 use crate::math::{dexp_inv_of, hat, so3_exp_of};
 use crate::model::{
-    Derivative, DerivativeOf, Inertial, Input, InputOf, Model, Params, State, StateOf, derivative,
+    Derivative, DerivativeOf, Inertial, Input, InputOf, Model, Params, STATE_LEN, State, StateOf, derivative,
     derivative_of,
 };
 use nalgebra::{SVector, Vector3};
@@ -140,46 +140,30 @@ where
     stage
 }
 
-/// The state as a flat vector, rotations by their nine entries (column-major).
-type Flat = SVector<f64, 32>;
+/// The state as a flat vector ([`State::to_array`]: rotations by their nine entries).
+type Flat = SVector<f64, STATE_LEN>;
 
 fn flatten(x: &State) -> Flat {
-    let mut f = Flat::zeros();
-    f[0] = x.rho;
-    f[1] = x.rho_dot;
-    f.fixed_rows_mut::<9>(2).copy_from_slice(x.r_l.as_slice());
-    f.fixed_rows_mut::<3>(11).copy_from(&x.omega_l);
-    f.fixed_rows_mut::<9>(14).copy_from_slice(x.r_pl.as_slice());
-    f.fixed_rows_mut::<3>(23).copy_from(&x.omega_pl);
-    f.fixed_rows_mut::<3>(26).copy_from(&x.s);
-    f.fixed_rows_mut::<3>(29).copy_from(&x.s_dot);
-    f
+    Flat::from(x.to_array())
 }
 
 fn unflatten(f: &Flat) -> State {
-    State {
-        rho: f[0],
-        rho_dot: f[1],
-        r_l: nalgebra::Matrix3::from_column_slice(f.fixed_rows::<9>(2).as_slice()),
-        omega_l: f.fixed_rows::<3>(11).into(),
-        r_pl: nalgebra::Matrix3::from_column_slice(f.fixed_rows::<9>(14).as_slice()),
-        omega_pl: f.fixed_rows::<3>(23).into(),
-        s: f.fixed_rows::<3>(26).into(),
-        s_dot: f.fixed_rows::<3>(29).into(),
-    }
+    State::from_array(&(*f).into())
 }
 
+/// The rate of the flat state: that of each entry, `Ṙ = R Ω^×` for a rotation.
 fn flat_rate(x: &State, d: &Derivative) -> Flat {
-    let mut f = Flat::zeros();
-    f[0] = d.rho_dot;
-    f[1] = d.rho_ddot;
-    f.fixed_rows_mut::<9>(2).copy_from_slice((x.r_l * hat(&d.omega_l)).as_slice());
-    f.fixed_rows_mut::<3>(11).copy_from(&d.omega_l_dot);
-    f.fixed_rows_mut::<9>(14).copy_from_slice((x.r_pl * hat(&d.omega_pl)).as_slice());
-    f.fixed_rows_mut::<3>(23).copy_from(&d.omega_pl_dot);
-    f.fixed_rows_mut::<3>(26).copy_from(&d.s_dot);
-    f.fixed_rows_mut::<3>(29).copy_from(&d.s_ddot);
-    f
+    let rate = StateOf {
+        rho: d.rho_dot,
+        rho_dot: d.rho_ddot,
+        r_l: x.r_l * hat(&d.omega_l),
+        omega_l: d.omega_l_dot,
+        r_pl: x.r_pl * hat(&d.omega_pl),
+        omega_pl: d.omega_pl_dot,
+        s: d.s_dot,
+        s_dot: d.s_ddot,
+    };
+    flatten(&rate)
 }
 
 /// One classical RK4 step on the flattened state (the non-geometric comparison).

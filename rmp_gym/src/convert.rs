@@ -1,36 +1,23 @@
 //! Conversions between core types and flat arrays / JSON strings.
 //!
-//! A state crosses as 32 float64 values: `ρ, ρ̇, R_L (9, row-major), Ω_L (3),
-//! R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`. Parameters, gains, targets and
+//! A state crosses as its 32 float64 values in the core's layout (`State::FIELDS`:
+//! `ρ, ρ̇, R_L (9, row-major), Ω_L (3), R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`),
+//! which Python reads by name through `STATE_SLICES`. Parameters, gains, targets and
 //! configurations cross as JSON (serde), so that the Rust structs stay the one source
 //! of truth and unknown keys are rejected by name.
 
 use crate::errors::invalid;
-use nalgebra::{Matrix3, Vector3};
 use numpy::{Element, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::PyResult;
 use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
 use serde::de::DeserializeOwned;
 
 /// Length of the flat state vector.
-pub const STATE_LEN: usize = 32;
+pub const STATE_LEN: usize = State::LEN;
 
-/// Flatten a state.
+/// Flatten a state (the core's layout, [`State::to_array`]).
 pub fn state_to_vec(x: &State) -> [f64; STATE_LEN] {
-    let mut v = [0.0; STATE_LEN];
-    v[0] = x.rho;
-    v[1] = x.rho_dot;
-    for i in 0..3 {
-        for j in 0..3 {
-            v[2 + 3 * i + j] = x.r_l[(i, j)];
-            v[14 + 3 * i + j] = x.r_pl[(i, j)];
-        }
-        v[11 + i] = x.omega_l[i];
-        v[23 + i] = x.omega_pl[i];
-        v[26 + i] = x.s[i];
-        v[29 + i] = x.s_dot[i];
-    }
-    v
+    x.to_array()
 }
 
 /// The values of a 1-D array in index order, whatever its strides (a copy, taken while
@@ -54,20 +41,10 @@ pub fn rows2<T: Element + Copy>(a: &PyReadonlyArray2<'_, T>) -> Vec<T> {
 
 /// Unflatten a state (not validated).
 pub fn vec_to_state(v: &[f64]) -> PyResult<State> {
-    if v.len() != STATE_LEN {
-        return Err(invalid("state", format!("expected {STATE_LEN} values, got {}", v.len())));
-    }
-    let v3 = |i: usize| Vector3::new(v[i], v[i + 1], v[i + 2]);
-    Ok(State {
-        rho: v[0],
-        rho_dot: v[1],
-        r_l: Matrix3::from_fn(|i, j| v[2 + 3 * i + j]),
-        omega_l: v3(11),
-        r_pl: Matrix3::from_fn(|i, j| v[14 + 3 * i + j]),
-        omega_pl: v3(23),
-        s: v3(26),
-        s_dot: v3(29),
-    })
+    let a: &[f64; STATE_LEN] = v
+        .try_into()
+        .map_err(|_| invalid("state", format!("expected {STATE_LEN} values, got {}", v.len())))?;
+    Ok(State::from_array(a))
 }
 
 fn parse<T: DeserializeOwned>(field: &str, json: &str) -> Result<T, RmpError> {

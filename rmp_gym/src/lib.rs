@@ -2,12 +2,34 @@
 //! errors mapped in one place (`errors`). No physics lives here.
 
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 mod convert;
 mod env;
 mod errors;
 mod outputs;
 mod physics;
+
+/// The core's state layout by field name: `{"rho": slice(0, 1), "r_l": slice(2, 11), ...}`
+/// (the order of `State::FIELDS`).
+fn state_slices(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let slice = py.import("builtins")?.getattr("slice")?; // slice(start, stop), step None
+    for f in rmp_core::State::FIELDS {
+        let r = f.range();
+        d.set_item(f.name, slice.call1((r.start, r.end))?)?;
+    }
+    Ok(d)
+}
+
+/// The shape of each field's values: `{"rho": (), "r_l": (3, 3), "omega_l": (3,), ...}`.
+fn state_shapes(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for f in rmp_core::State::FIELDS {
+        d.set_item(f.name, PyTuple::new(py, f.kind.shape())?)?;
+    }
+    Ok(d)
+}
 
 /// The compiled core of `rmp_gym`.
 #[pymodule]
@@ -22,6 +44,8 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
     m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
     m.add("STATE_LEN", convert::STATE_LEN)?;
+    m.add("STATE_SLICES", state_slices(m.py())?)?;
+    m.add("STATE_SHAPES", state_shapes(m.py())?)?;
     m.add("MAX_ENVS", rmp_core::bounds::MAX_ENVS)?;
     m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;

@@ -27,7 +27,7 @@ use crate::lanes::{Lanes, Real};
 use crate::model::{
     Inertial, Input, InputOf, Model, Params, State, StateOf, kinetic_energy_of, potential_energy_of, tilt_of,
 };
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -220,13 +220,7 @@ impl Snapshot {
             }
             let x = &slot.state;
             if slot.done {
-                error::finite("state", [x.rho, x.rho_dot])?;
-                error::finite(
-                    "state",
-                    x.omega_l.iter().chain(&x.omega_pl).chain(&x.s).chain(&x.s_dot).copied(),
-                )?;
-                error::rotation("state.r_l", &x.r_l, crate::math::ROTATION_TOL)?;
-                error::rotation("state.r_pl", &x.r_pl, crate::math::ROTATION_TOL)?;
+                x.validate_structure()?;
             } else {
                 x.validate_for(self.config.model, &self.config.params).map_err(|e| bad(i, e.to_string()))?;
             }
@@ -513,19 +507,14 @@ fn step_lanes(
     }
 }
 
+/// The states of `L` envs as one lane state, env `i` in lane `i`.
 #[inline(always)]
 fn gather_state<const L: usize>(x: &[&State; L]) -> StateOf<Lanes<L>> {
-    let f = |get: &dyn Fn(&State) -> f64| Lanes::from_fn(|i| get(x[i]));
-    StateOf {
-        rho: f(&|s| s.rho),
-        rho_dot: f(&|s| s.rho_dot),
-        r_l: Matrix3::from_fn(|r, c| f(&|s| s.r_l[(r, c)])),
-        omega_l: Vector3::from_fn(|r, _| f(&|s| s.omega_l[r])),
-        r_pl: Matrix3::from_fn(|r, c| f(&|s| s.r_pl[(r, c)])),
-        omega_pl: Vector3::from_fn(|r, _| f(&|s| s.omega_pl[r])),
-        s: Vector3::from_fn(|r, _| f(&|s| s.s[r])),
-        s_dot: Vector3::from_fn(|r, _| f(&|s| s.s_dot[r])),
+    let mut out = StateOf::splat(Lanes([0.0; L]));
+    for (i, x) in x.iter().enumerate() {
+        out.zip_apply(x, |o, v| o.0[i] = *v);
     }
+    out
 }
 
 #[inline(always)]
@@ -540,43 +529,13 @@ fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
 /// Whether every component of lane `i` is finite.
 #[inline(always)]
 fn lane_is_finite<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> bool {
-    let v = |v: &Vector3<Lanes<L>>| v.iter().all(|a| a.0[i].is_finite());
-    x.rho.0[i].is_finite()
-        && x.rho_dot.0[i].is_finite()
-        && x.r_l.iter().all(|a| a.0[i].is_finite())
-        && v(&x.omega_l)
-        && x.r_pl.iter().all(|a| a.0[i].is_finite())
-        && v(&x.omega_pl)
-        && v(&x.s)
-        && v(&x.s_dot)
+    x.components().all(|v| v.0[i].is_finite())
 }
 
 /// Write lane `i` of a lane state into `out`.
 #[inline(always)]
 fn scatter_state_into<const L: usize>(x: &StateOf<Lanes<L>>, i: usize, out: &mut State) {
-    let v = |out: &mut Vector3<f64>, v: &Vector3<Lanes<L>>| {
-        for r in 0..3 {
-            out[r] = v[r].0[i];
-        }
-    };
-    out.rho = x.rho.0[i];
-    out.rho_dot = x.rho_dot.0[i];
-    for k in 0..9 {
-        out.r_l[k] = x.r_l[k].0[i];
-        out.r_pl[k] = x.r_pl[k].0[i];
-    }
-    v(&mut out.omega_l, &x.omega_l);
-    v(&mut out.omega_pl, &x.omega_pl);
-    v(&mut out.s, &x.s);
-    v(&mut out.s_dot, &x.s_dot);
-}
-
-/// Lane `i` of a lane state, as a scalar state.
-#[cfg(test)]
-pub(crate) fn scatter_state<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> State {
-    let mut out = State::at_rest(0.0, Matrix3::zeros(), Matrix3::zeros(), Vector3::zeros());
-    scatter_state_into(x, i, &mut out);
-    out
+    out.zip_apply(x, |o, v| *o = v.0[i]);
 }
 
 /// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES` if `lanes`

@@ -15,4 +15,4 @@ pub use dynamics::{
 };
 pub use energy::{energy, kinetic_energy, kinetic_energy_of, potential_energy, potential_energy_of, power};
 pub use params::{Inertial, Params};
-pub use state::{Input, InputOf, State, StateOf, tilt_of};
+pub use state::{Field, FieldKind, Input, InputOf, STATE_LEN, State, StateOf, tilt_of};

@@ -6,6 +6,7 @@ use crate::lanes::Real;
 use crate::math::{self, ROTATION_TOL};
 use crate::model::Params;
 use nalgebra::{Matrix3, Scalar, Vector3};
+use num_traits::Zero;
 use serde::{Deserialize, Serialize};
 
 /// A point of the state space: 10 degrees of freedom and their rates (256 bytes).
@@ -35,6 +36,226 @@ pub struct StateOf<T: Scalar> {
     pub s: Vector3<T>,
     /// Proof-mass velocities `ṡ` (m/s).
     pub s_dot: Vector3<T>,
+}
+
+/// How a field of the state is stored: a scalar, a vector of ℝ³, or a rotation of SO(3)
+/// (which the integrator moves by the exponential map, not by addition).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldKind {
+    /// One value.
+    Scalar,
+    /// Three values.
+    Vector,
+    /// A 3×3 rotation matrix: nine values, row by row in the flat layout.
+    Rotation,
+}
+
+impl FieldKind {
+    /// Number of values in the flat layout.
+    pub const fn size(self) -> usize {
+        match self {
+            FieldKind::Scalar => 1,
+            FieldKind::Vector => 3,
+            FieldKind::Rotation => 9,
+        }
+    }
+
+    /// The shape of the field's values (numpy's: `()`, `(3,)`, `(3, 3)`).
+    pub const fn shape(self) -> &'static [usize] {
+        match self {
+            FieldKind::Scalar => &[],
+            FieldKind::Vector => &[3],
+            FieldKind::Rotation => &[3, 3],
+        }
+    }
+
+    /// Where the `k`-th value of the field as nalgebra stores it (a matrix column by
+    /// column) goes in the flat layout (a matrix row by row).
+    #[inline(always)]
+    const fn flat_index(self, k: usize) -> usize {
+        match self {
+            FieldKind::Rotation => k % 3 * 3 + k / 3,
+            FieldKind::Scalar | FieldKind::Vector => k,
+        }
+    }
+}
+
+/// Length of the flat layout of a state ([`StateOf::LEN`]).
+pub const STATE_LEN: usize = 32;
+
+/// One field of the canonical flat layout of a state ([`StateOf::FIELDS`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Field {
+    /// The field's name, as in [`StateOf`] and its serde form.
+    pub name: &'static str,
+    /// What it holds.
+    pub kind: FieldKind,
+    /// Index of its first value in the flat layout.
+    pub offset: usize,
+}
+
+impl Field {
+    /// The indices of its values in the flat layout.
+    pub const fn range(&self) -> std::ops::Range<usize> {
+        self.offset..self.offset + self.kind.size()
+    }
+}
+
+/// The fields with their offsets, each following the previous one.
+const fn layout<const N: usize>(spec: [(&'static str, FieldKind); N]) -> [Field; N] {
+    let mut out = [Field { name: "", kind: FieldKind::Scalar, offset: 0 }; N];
+    let (mut i, mut offset) = (0, 0);
+    while i < N {
+        out[i] = Field { name: spec[i].0, kind: spec[i].1, offset };
+        offset += spec[i].1.size();
+        i += 1;
+    }
+    out
+}
+
+/// The canonical layout of a state, the one definition that every flat form of it
+/// follows (the bindings' arrays, Python's `STATE_SLICES`, the observation):
+/// `ρ, ρ̇, R_L (row-major), Ω_L, R_PL (row-major), Ω_PL, s, ṡ`, 32 values.
+///
+/// [`StateOf::fields`], [`StateOf::fields_mut`] and [`StateOf::splat`] list the fields
+/// in this order (a unit test holds them and serde's names to this table); every other
+/// walk over a state ([`StateOf::to_array`], [`StateOf::from_array`], [`StateOf::map`],
+/// [`StateOf::zip_apply`], [`StateOf::components`]) goes through them.
+impl<T: Scalar> StateOf<T> {
+    /// The fields in order, with their offsets in the flat layout.
+    pub const FIELDS: [Field; 8] = layout([
+        ("rho", FieldKind::Scalar),
+        ("rho_dot", FieldKind::Scalar),
+        ("r_l", FieldKind::Rotation),
+        ("omega_l", FieldKind::Vector),
+        ("r_pl", FieldKind::Rotation),
+        ("omega_pl", FieldKind::Vector),
+        ("s", FieldKind::Vector),
+        ("s_dot", FieldKind::Vector),
+    ]);
+
+    /// Length of the flat layout ([`STATE_LEN`]).
+    pub const LEN: usize = STATE_LEN;
+
+    /// Every component equal to `v` (no physical state: a buffer to write into).
+    #[inline(always)]
+    pub fn splat(v: T) -> Self {
+        let m = Matrix3::from_element(v.clone());
+        let w = Vector3::from_element(v.clone());
+        Self {
+            rho: v.clone(),
+            rho_dot: v,
+            r_l: m.clone(),
+            omega_l: w.clone(),
+            r_pl: m,
+            omega_pl: w.clone(),
+            s: w.clone(),
+            s_dot: w,
+        }
+    }
+
+    /// The fields' values in the order of [`StateOf::FIELDS`], each as nalgebra stores
+    /// it (a matrix column by column).
+    #[inline(always)]
+    pub fn fields(&self) -> [&[T]; 8] {
+        [
+            std::slice::from_ref(&self.rho),
+            std::slice::from_ref(&self.rho_dot),
+            self.r_l.as_slice(),
+            self.omega_l.as_slice(),
+            self.r_pl.as_slice(),
+            self.omega_pl.as_slice(),
+            self.s.as_slice(),
+            self.s_dot.as_slice(),
+        ]
+    }
+
+    /// [`StateOf::fields`], mutably.
+    #[inline(always)]
+    pub fn fields_mut(&mut self) -> [&mut [T]; 8] {
+        [
+            std::slice::from_mut(&mut self.rho),
+            std::slice::from_mut(&mut self.rho_dot),
+            self.r_l.as_mut_slice(),
+            self.omega_l.as_mut_slice(),
+            self.r_pl.as_mut_slice(),
+            self.omega_pl.as_mut_slice(),
+            self.s.as_mut_slice(),
+            self.s_dot.as_mut_slice(),
+        ]
+    }
+
+    /// Every component, field by field (a matrix column by column).
+    #[inline(always)]
+    pub fn components(&self) -> impl Iterator<Item = &T> {
+        self.fields().into_iter().flatten()
+    }
+
+    /// Call `f` on each component of `self` with the same component of `other`, in place.
+    ///
+    /// # Example
+    /// ```
+    /// let x = rmp_core::scenario::paper_initial_state();
+    /// let mut y = rmp_core::State::splat(0.0);
+    /// y.zip_apply(&x, |a, b| *a = 2.0 * b);
+    /// assert_eq!(y.r_l, 2.0 * x.r_l);
+    /// ```
+    #[inline(always)]
+    pub fn zip_apply<U: Scalar>(&mut self, other: &StateOf<U>, mut f: impl FnMut(&mut T, &U)) {
+        for (a, b) in self.fields_mut().into_iter().zip(other.fields()) {
+            for (a, b) in a.iter_mut().zip(b) {
+                f(a, b);
+            }
+        }
+    }
+
+    /// The state with `f` applied to every component.
+    #[inline(always)]
+    pub fn map<U: Scalar + Zero>(&self, mut f: impl FnMut(&T) -> U) -> StateOf<U> {
+        let mut out = StateOf::splat(U::zero());
+        out.zip_apply(self, |a, b| *a = f(b));
+        out
+    }
+
+    /// The flat layout of [`StateOf::FIELDS`].
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::State;
+    /// let x = rmp_core::scenario::paper_initial_state();
+    /// let a = x.to_array();
+    /// let r_l = State::FIELDS[2];
+    /// assert_eq!((r_l.name, a[r_l.offset + 1]), ("r_l", x.r_l[(0, 1)])); // row-major
+    /// assert_eq!(State::from_array(&a), x);
+    /// ```
+    #[inline(always)]
+    pub fn to_array(&self) -> [T; STATE_LEN]
+    where
+        T: Copy + Zero,
+    {
+        let mut a = [T::zero(); STATE_LEN];
+        for (f, values) in Self::FIELDS.iter().zip(self.fields()) {
+            for (k, v) in values.iter().enumerate() {
+                a[f.offset + f.kind.flat_index(k)] = *v;
+            }
+        }
+        a
+    }
+
+    /// Inverse of [`StateOf::to_array`].
+    #[inline(always)]
+    pub fn from_array(a: &[T; STATE_LEN]) -> Self
+    where
+        T: Copy + Zero,
+    {
+        let mut x = Self::splat(T::zero());
+        for (f, values) in Self::FIELDS.iter().zip(x.fields_mut()) {
+            for (k, v) in values.iter_mut().enumerate() {
+                *v = a[f.offset + f.kind.flat_index(k)];
+            }
+        }
+        x
+    }
 }
 
 impl State {
@@ -114,15 +335,34 @@ impl State {
     /// x.s_dot.y = f64::NAN;
     /// assert!(!x.is_finite());
     /// ```
+    #[inline]
     pub fn is_finite(&self) -> bool {
-        self.rho.is_finite()
-            && self.rho_dot.is_finite()
-            && self.r_l.iter().all(|x| x.is_finite())
-            && self.omega_l.iter().all(|x| x.is_finite())
-            && self.r_pl.iter().all(|x| x.is_finite())
-            && self.omega_pl.iter().all(|x| x.is_finite())
-            && self.s.iter().all(|x| x.is_finite())
-            && self.s_dot.iter().all(|x| x.is_finite())
+        self.components().all(|x| x.is_finite())
+    }
+
+    /// Whether every component is finite and both rotations are rotations (to
+    /// [`ROTATION_TOL`]): a state the equations can start from, limits aside. The error
+    /// names the first field that fails.
+    ///
+    /// # Example
+    /// ```
+    /// let mut x = rmp_core::scenario::paper_initial_state();
+    /// x.rho = 10.0; // far past the limits, but a state
+    /// assert!(x.validate_structure().is_ok());
+    /// x.omega_pl.z = f64::INFINITY;
+    /// assert!(x.validate_structure().unwrap_err().to_string().contains("state.omega_pl"));
+    /// ```
+    pub fn validate_structure(&self) -> Result<()> {
+        for (f, values) in Self::FIELDS.iter().zip(self.fields()) {
+            let field = format!("state.{}", f.name);
+            match f.kind {
+                FieldKind::Rotation => {
+                    error::rotation(&field, &Matrix3::from_column_slice(values), ROTATION_TOL)?
+                }
+                FieldKind::Scalar | FieldKind::Vector => error::finite(&field, values.iter().copied())?,
+            }
+        }
+        Ok(())
     }
 
     /// Check a user-supplied state: finite, rotations orthogonal with determinant 1
@@ -256,4 +496,65 @@ impl Input {
 pub fn tilt_of<T: Real>(state: &StateOf<T>) -> T {
     let (x, y, z) = (state.r_l[(2, 0)], state.r_l[(2, 1)], state.r_l[(2, 2)]); // Γ_L
     (x * x + y * y).map(f64::sqrt).zip_map(-z, f64::atan2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The hand-written lists of fields ([`StateOf::fields`], [`StateOf::fields_mut`],
+    /// [`StateOf::splat`], serde's names) agree with [`StateOf::FIELDS`].
+    #[test]
+    fn the_field_lists_follow_the_layout() {
+        let mut x = crate::scenario::paper_initial_state();
+        let json: serde_json::Value = serde_json::to_value(x).unwrap();
+        assert_eq!(json.as_object().unwrap().len(), State::FIELDS.len());
+        let text = serde_json::to_string(&x).unwrap();
+        let at: Vec<usize> =
+            State::FIELDS.iter().map(|f| text.find(&format!("\"{}\":", f.name)).expect(f.name)).collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "serde's field order is the layout's: {text}");
+        let lens: Vec<usize> = x.fields().iter().map(|v| v.len()).collect();
+        assert_eq!(lens, State::FIELDS.iter().map(|f| f.kind.size()).collect::<Vec<_>>());
+        let last = State::FIELDS[7];
+        assert_eq!(last.range().end, State::LEN);
+        // Each field's slice is that field: write a marker through fields_mut, read it by name.
+        for (k, v) in x.fields_mut().into_iter().enumerate() {
+            v[0] = 100.0 + k as f64;
+        }
+        let json = serde_json::to_value(x).unwrap();
+        for (k, f) in State::FIELDS.iter().enumerate() {
+            let v = &json[f.name];
+            let first = match f.kind {
+                FieldKind::Scalar => v.as_f64(),
+                FieldKind::Vector => v[0].as_f64(),
+                FieldKind::Rotation => v[0][0].as_f64(),
+            };
+            assert_eq!(first, Some(100.0 + k as f64), "{}", f.name);
+        }
+        let s = StateOf::splat(3.0);
+        assert!(s.components().all(|v| *v == 3.0) && s.components().count() == State::LEN);
+    }
+
+    /// The flat layout is row-major for rotations and round-trips.
+    #[test]
+    fn the_flat_layout_is_the_documented_one() {
+        let mut x = crate::scenario::paper_initial_state();
+        x.omega_l = Vector3::new(1.0, 2.0, 3.0);
+        x.s_dot = Vector3::new(-1.0, -2.0, -3.0);
+        let a = x.to_array();
+        assert_eq!(a[0], x.rho);
+        assert_eq!(a[1], x.rho_dot);
+        for i in 0..3 {
+            for j in 0..3 {
+                assert_eq!(a[2 + 3 * i + j], x.r_l[(i, j)]);
+                assert_eq!(a[14 + 3 * i + j], x.r_pl[(i, j)]);
+            }
+            assert_eq!(a[11 + i], x.omega_l[i]);
+            assert_eq!(a[23 + i], x.omega_pl[i]);
+            assert_eq!(a[26 + i], x.s[i]);
+            assert_eq!(a[29 + i], x.s_dot[i]);
+        }
+        assert_eq!(State::from_array(&a), x);
+        assert_eq!(x.map(|v| 2.0 * v).to_array(), a.map(|v| 2.0 * v));
+    }
 }

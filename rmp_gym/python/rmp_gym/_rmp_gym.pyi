@@ -1,7 +1,7 @@
 """The compiled core of `rmp_gym` (PyO3 bindings of `rmp_core`).
 
 Arrays in, fresh arrays out. A state is 32 float64 values: ``ρ, ρ̇, R_L (9, row-major),
-Ω_L (3), R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)``; an input is
+Ω_L (3), R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`` (``STATE_SLICES``); an input is
 ``[f_L, τ_L1..3, u_s1..3]``. Parameters, gains, targets and configurations cross as JSON
 strings (``None``: the defaults). Bad input raises ``ValueError`` naming the field.
 """
@@ -19,6 +19,8 @@ __all__ = [
     "MAX_THREADS",
     "OBS_DIM",
     "STATE_LEN",
+    "STATE_SHAPES",
+    "STATE_SLICES",
     "BatchEnv",
     "Theorem1Expert",
     "__version__",
@@ -56,6 +58,11 @@ ACT_DIM: int
 """Length of the action vector (7)."""
 STATE_LEN: int
 """Length of the flat state vector (32)."""
+STATE_SLICES: dict[str, slice]
+"""Where each field of the state lies in the flat vector, in the core's order
+(``rmp_core::State::FIELDS``): ``x[STATE_SLICES["r_l"]]`` is ``R_L`` row by row."""
+STATE_SHAPES: dict[str, tuple[int, ...]]
+"""The shape of each field: ``()`` for ``rho``, ``(3, 3)`` for ``r_l``, ``(3,)`` for ``s``."""
 MAX_ENVS: int
 """Most envs in one batch (2**24; ``rmp_core::bounds``)."""
 MAX_THREADS: int

@@ -36,6 +36,7 @@ from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_gains, make_params, make_targets
 
 __all__ = [
+    "STATE_SLICES",
     "State",
     "centroidal_inertia",
     "classify_equilibrium",
@@ -74,31 +75,27 @@ class State:
     s_dot: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
     def to_array(self) -> NDArray[np.float64]:
-        """Flat layout: ``ρ, ρ̇, R_L (row-major), Ω_L, R_PL (row-major), Ω_PL, s, ṡ``.
-        Each field must hold real numbers of its shape (``TypeError``/``ValueError``
-        naming it: a string, a bool or a complex value is not converted)."""
-        parts = [
-            real_array(getattr(self, name), f"state.{name}", shape)
-            for name, shape in _FIELD_SHAPES.items()
-        ]
-        return np.concatenate([p.reshape(-1) for p in parts])
+        """The core's flat layout (:data:`STATE_SLICES`): ``ρ, ρ̇, R_L (row-major), Ω_L,
+        R_PL (row-major), Ω_PL, s, ṡ``. Each field must hold real numbers of its shape
+        (``TypeError``/``ValueError`` naming it: a string, a bool or a complex value is
+        not converted)."""
+        out = np.empty(_rmp_gym.STATE_LEN)
+        for name, shape in _FIELD_SHAPES.items():
+            value = real_array(getattr(self, name), f"state.{name}", shape)
+            out[STATE_SLICES[name]] = value.reshape(-1)
+        return out
 
     @classmethod
     def from_array(cls, a: ArrayLike) -> State:
         """Inverse of :meth:`to_array`."""
         v = real_array(a, "state")
-        if v.shape != (32,):
-            raise ValueError(f"state: expected 32 values, got shape {v.shape}")
-        return cls(
-            rho=float(v[0]),
-            rho_dot=float(v[1]),
-            r_l=v[2:11].reshape(3, 3).copy(),
-            omega_l=v[11:14].copy(),
-            r_pl=v[14:23].reshape(3, 3).copy(),
-            omega_pl=v[23:26].copy(),
-            s=v[26:29].copy(),
-            s_dot=v[29:32].copy(),
-        )
+        if v.shape != (_rmp_gym.STATE_LEN,):
+            raise ValueError(f"state: expected {_rmp_gym.STATE_LEN} values, got shape {v.shape}")
+        fields: dict[str, Any] = {}
+        for name, shape in _FIELD_SHAPES.items():
+            part = v[STATE_SLICES[name]]
+            fields[name] = float(part[0]) if shape == () else part.reshape(shape).copy()
+        return cls(**fields)
 
     @property
     def gamma_l(self) -> NDArray[np.float64]:
@@ -113,16 +110,10 @@ class State:
 
 StateLike = State | ArrayLike
 
-_FIELD_SHAPES: dict[str, tuple[int, ...]] = {
-    "rho": (),
-    "rho_dot": (),
-    "r_l": (3, 3),
-    "omega_l": (3,),
-    "r_pl": (3, 3),
-    "omega_pl": (3,),
-    "s": (3,),
-    "s_dot": (3,),
-}
+STATE_SLICES: dict[str, slice] = dict(_rmp_gym.STATE_SLICES)
+"""Where each field of :class:`State` lies in the core's flat 32-value layout, in its
+order: ``x[STATE_SLICES["r_l"]].reshape(3, 3)`` is ``R_L`` (row-major)."""
+_FIELD_SHAPES: dict[str, tuple[int, ...]] = dict(_rmp_gym.STATE_SHAPES)
 
 
 def real_array(value: Any, field: str, shape: tuple[int, ...] | None = None) -> NDArray[np.float64]:

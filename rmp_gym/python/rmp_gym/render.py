@@ -760,7 +760,11 @@ def _parts(state: Any) -> tuple[float, NDArray, NDArray, NDArray]:
     x = np.asarray(state, dtype=np.float64)
     if x.shape != (32,):
         raise ValueError(f"state: expected a physics.State or 32 values, got shape {x.shape}")
-    return float(x[0]), x[2:11].reshape(3, 3), x[14:23].reshape(3, 3), x[26:29]
+    # The core's layout, imported here: the module itself loads without the package.
+    from rmp_gym._rmp_gym import STATE_SLICES as sl
+
+    rho, r_l, r_pl = float(x[sl["rho"]][0]), x[sl["r_l"]].reshape(3, 3), x[sl["r_pl"]].reshape(3, 3)
+    return rho, r_l, r_pl, x[sl["s"]]
 
 
 class RMPMultiViewRenderer:
