@@ -1,12 +1,12 @@
 //! Equilibria (eqs. 19–21) and linearisation (Proposition 2).
 
-use crate::integrator::{Tangent, retract, stage_rate};
-use crate::model::{Input, Model, Params, State, derivative};
+use crate::integrator::{TANGENT_DIM, Tangent, local_rate};
+use crate::model::{Input, Model, Params, State};
 use nalgebra::{DMatrix, SMatrix};
 use serde::{Deserialize, Serialize};
 
 /// Dimension of the local coordinates `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`.
-pub const STATE_DIM: usize = 20;
+pub const STATE_DIM: usize = TANGENT_DIM;
 /// Number of inputs `(f_L, τ_L, u_s)`.
 pub const INPUT_DIM: usize = 7;
 
@@ -51,15 +51,9 @@ pub fn classify_equilibrium(state: &State, tol: f64) -> Equilibrium {
 /// balances truncation `O(ε²)` against round-off `O(ε_mach/ε)` (both near 1e-11 here).
 pub const JACOBIAN_STEP: f64 = 6e-6;
 
-/// The state derivative in local coordinates around `x0`: at `x0 ⊕ δ`.
-fn chart_rate(params: &Params, model: Model, x0: &State, delta: &Tangent, u: &Input) -> Tangent {
-    let x = retract(x0, delta);
-    stage_rate(&derivative(params, model, &x, u), delta, false)
-}
-
 /// The linearisation `δẋ = A δx + B δu` of the dynamics at `(state, input)`, in the local
 /// coordinates `x = x0 ⊕ δx` (`R = R0 exp(Θ^×)`), by central differences of step
-/// [`JACOBIAN_STEP`]. Returns `(A, B)`, 20×20 and 20×7.
+/// [`JACOBIAN_STEP`] of [`local_rate`]. Returns `(A, B)`, 20×20 and 20×7.
 ///
 /// # Example
 /// ```
@@ -76,8 +70,8 @@ pub fn jacobian(params: &Params, model: Model, state: &State, input: &Input) -> 
     for j in 0..STATE_DIM {
         let mut d = Tangent::zeros();
         d[j] = eps;
-        let col = (chart_rate(params, model, state, &d, input)
-            - chart_rate(params, model, state, &-d, input))
+        let col = (local_rate(params, model, state, &d, input)
+            - local_rate(params, model, state, &-d, input))
             / (2.0 * eps);
         a.set_column(j, &col);
     }
@@ -88,8 +82,8 @@ pub fn jacobian(params: &Params, model: Model, state: &State, input: &Input) -> 
         let (mut up, mut um) = (u0, u0);
         up[j] += eps;
         um[j] -= eps;
-        let col = (chart_rate(params, model, state, &zero, &Input::from_array(&up))
-            - chart_rate(params, model, state, &zero, &Input::from_array(&um)))
+        let col = (local_rate(params, model, state, &zero, &Input::from_array(&up))
+            - local_rate(params, model, state, &zero, &Input::from_array(&um)))
             / (2.0 * eps);
         b.set_column(j, &col);
     }

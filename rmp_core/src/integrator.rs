@@ -27,8 +27,12 @@ pub enum Integrator {
     Rk4,
 }
 
-/// A tangent increment in local coordinates: `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`.
-pub(crate) type Tangent<T = f64> = SVector<T, 20>;
+/// Dimension of the local coordinates ([`Tangent`]).
+pub const TANGENT_DIM: usize = 20;
+
+/// A tangent increment in local coordinates: `(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)`,
+/// the chart `x0 ⊕ δ` (rotations `R = R0 exp(Θ^×)`) in which RKMK4 integrates.
+pub type Tangent<T = f64> = SVector<T, TANGENT_DIM>;
 
 #[inline(always)]
 fn v3<T: Real>(t: &Tangent<T>, i: usize) -> Vector3<T> {
@@ -82,6 +86,38 @@ pub(crate) fn retract_into<T: Real>(y: &StateOf<T>, t: &Tangent<T>, out: &mut St
     out.omega_pl = y.omega_pl + v3(t, 11);
     out.s = y.s + v3(t, 14);
     out.s_dot = y.s_dot + v3(t, 17);
+}
+
+/// `x0 ⊕ δ`: the state at local coordinates `delta` around `x0` (rotations by the
+/// exponential map, everything else by addition).
+///
+/// # Example
+/// ```
+/// use rmp_core::integrator::{Tangent, local_state};
+/// let x = rmp_core::scenario::paper_initial_state();
+/// assert_eq!(local_state(&x, &Tangent::zeros()), x);
+/// ```
+#[inline]
+pub fn local_state(x0: &State, delta: &Tangent) -> State {
+    retract(x0, delta)
+}
+
+/// The dynamics in the local coordinates around `x0`: `δ̇` at `x0 ⊕ δ` under `input`,
+/// the rotation rates corrected by `dexp⁻¹` (what an RKMK4 stage integrates). The
+/// linearisation of [`crate::analysis::jacobian`] differentiates it.
+///
+/// # Example
+/// ```
+/// use rmp_core::integrator::{Tangent, local_rate};
+/// use rmp_core::{Input, Model, Params, Targets};
+/// let (p, x) = (Params::default(), Targets::default().equilibrium());
+/// let hold = Input { f_l: p.total_mass() * p.g, ..Input::ZERO };
+/// assert!(local_rate(&p, Model::Full, &x, &Tangent::zeros(), &hold).norm() < 1e-12);
+/// ```
+#[inline]
+pub fn local_rate(params: &Params, model: Model, x0: &State, delta: &Tangent, input: &Input) -> Tangent {
+    let x = retract(x0, delta);
+    stage_rate(&derivative(params, model, &x, input), delta, false)
 }
 
 /// One RKMK4 step of size `h` from time `t`; `input(t, x)` is evaluated at every stage.
@@ -198,6 +234,14 @@ where
 }
 
 impl Integrator {
+    /// Whether the scheme is written over any [`Real`] scalar ([`rkmk4_step_of`]), so
+    /// that the batch can step four envs at once in SIMD lanes; the classical RK4
+    /// comparison is `f64` only.
+    #[inline]
+    pub fn is_generic(self) -> bool {
+        self == Integrator::Rkmk4
+    }
+
     /// Advance `y` from time `t` by one step `h`, evaluating `input(t, x)` at each stage
     /// (state feedback and time-varying open-loop inputs alike).
     ///

@@ -3,6 +3,7 @@
 use crate::bounds;
 use crate::error::{self, Result, RmpError};
 use crate::math::ROTATION_TOL;
+use crate::model::State;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -155,6 +156,19 @@ impl Default for Targets {
 }
 
 impl Targets {
+    /// The upright equilibrium these targets define: at rest with `ρ = ρ_e`, `R_L = E2`,
+    /// `R_PL = I` and `s = s_e` (held by `f_L = m g`).
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::analysis::{Equilibrium, classify_equilibrium};
+    /// let x = rmp_core::Targets::default().equilibrium();
+    /// assert_eq!(classify_equilibrium(&x, 1e-12), Equilibrium::Inverted);
+    /// ```
+    pub fn equilibrium(&self) -> State {
+        State::at_rest(self.rho_e, self.e2, Matrix3::identity(), self.s_e)
+    }
+
     /// Check the targets against the limits of `params`; `E2` must be an upright rotation.
     ///
     /// # Example

@@ -3,7 +3,7 @@
 
 use crate::control::{Gains, theorem1};
 use crate::env::observation::{ACT_DIM, decode};
-use crate::env::{ActionLimits, EnvConfig};
+use crate::env::spec::{ActionLimits, EnvConfig};
 use crate::model::Input;
 use nalgebra::Vector3;
 

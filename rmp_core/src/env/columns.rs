@@ -3,8 +3,8 @@
 //! them while each env's record is still in cache, on the threads that stepped it
 //! ([`crate::env::BatchEnv::step_columns`]).
 
-use crate::env::batch::{EnvOutput, StepInfo};
 use crate::env::observation::OBS_DIM;
+use crate::env::output::{EnvOutput, StepInfo};
 use crate::env::reward::RewardTerms;
 use crate::error::{Result, try_vec};
 

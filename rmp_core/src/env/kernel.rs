@@ -16,6 +16,18 @@
 //! libm, resets and the random generators. [`Kernel::best`] picks the AVX2 kernel when
 //! the CPU has AVX2 and FMA.
 
+use crate::env::episode::{
+    AutoresetMode, Begun, Slot, begin_advance, end_step, finish_advance, measures_of, reset_slot, step_one,
+};
+use crate::env::observation::ACT_DIM;
+use crate::env::output::EnvOutput;
+use crate::env::spec::EnvConfig;
+use crate::env::start::scaled_inertial;
+use crate::integrator::rkmk4_step_of;
+use crate::lanes::Lanes;
+use crate::model::{Input, InputOf, State, StateOf};
+use nalgebra::Vector3;
+
 /// The kernel of a batch step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kernel {
@@ -89,4 +101,151 @@ fn has_avx2() -> bool {
 #[cfg(not(target_arch = "x86_64"))]
 fn has_avx2() -> bool {
     false
+}
+
+/// Envs integrated together by [`step_lanes`]: four `f64` lanes (two SSE2 or one
+/// AVX2 register per operation).
+pub(crate) const LANES: usize = 4;
+
+/// [`step_one`] for `LANES` consecutive envs, their substeps and measures computed
+/// together in [`Lanes`]: each lane reproduces the scalar code bit for bit (see
+/// [`crate::lanes`]), so the outputs are those of [`step_one`] on each env.
+#[inline(always)]
+fn step_lanes(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    debug_assert!(slots.len() == LANES && outs.len() == LANES && actions.len() == LANES * ACT_DIM);
+    let mut begun: [Option<Begun>; LANES] = [None, None, None, None];
+    for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
+        if mode == AutoresetMode::NextStep && slot.done {
+            reset_slot(config, slot, None, out);
+        } else {
+            begun[i] = Some(begin_advance(config, slot, &actions[i * ACT_DIM..(i + 1) * ACT_DIM], &out.obs));
+        }
+    }
+    // Envs that reset this step fill their lanes with a copy of an active env (discarded).
+    let Some(any) = begun.iter().position(Option::is_some) else { return };
+    let lane = |i: usize| if begun[i].is_some() { i } else { any };
+    let p = scaled_inertial::<Lanes<LANES>>(
+        &config.params,
+        &std::array::from_fn::<_, LANES, _>(|i| &slots[lane(i)].scales),
+    );
+    let mut x = gather_state(&std::array::from_fn(|i| &slots[lane(i)].state));
+    let u = gather_input(&std::array::from_fn(|i| &begun[lane(i)].as_ref().expect("active lane").input));
+    let h = config.h();
+    let mut hold = |_: f64, _: &StateOf<Lanes<LANES>>| u;
+    for k in 0..config.substeps {
+        x = rkmk4_step_of(&p, config.model, &x, k as f64 * h, h, &mut hold);
+    }
+    let m = measures_of(&p, &x);
+    for (i, (slot, out)) in slots.iter_mut().zip(outs.iter_mut()).enumerate() {
+        if let Some(b) = &begun[i] {
+            let finite = b.pushed_finite && lane_is_finite(&x, i);
+            if finite {
+                scatter_state_into(&x, i, &mut slot.state);
+            }
+            finish_advance(config, slot, b, finite, m.lane(i), out);
+            end_step(config, mode, slot, out);
+        }
+    }
+}
+
+/// The states of `L` envs as one lane state, env `i` in lane `i`.
+#[inline(always)]
+fn gather_state<const L: usize>(x: &[&State; L]) -> StateOf<Lanes<L>> {
+    let mut out = StateOf::splat(Lanes([0.0; L]));
+    for (i, x) in x.iter().enumerate() {
+        out.zip_apply(x, |o, v| o.0[i] = *v);
+    }
+    out
+}
+
+#[inline(always)]
+fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
+    InputOf {
+        f_l: Lanes::from_fn(|i| u[i].f_l),
+        tau_l: Vector3::from_fn(|r, _| Lanes::from_fn(|i| u[i].tau_l[r])),
+        u_s: Vector3::from_fn(|r, _| Lanes::from_fn(|i| u[i].u_s[r])),
+    }
+}
+
+/// Whether every component of lane `i` is finite.
+#[inline(always)]
+fn lane_is_finite<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> bool {
+    x.components().all(|v| v.0[i].is_finite())
+}
+
+/// Write lane `i` of a lane state into `out`.
+#[inline(always)]
+fn scatter_state_into<const L: usize>(x: &StateOf<Lanes<L>>, i: usize, out: &mut State) {
+    out.zip_apply(x, |o, v| *o = v.0[i]);
+}
+
+/// Step a run of consecutive envs: by [`step_lanes`] in groups of `LANES` if `lanes`
+/// (and the integrator allows), the rest one by one. Inlined, with its whole call tree,
+/// into each kernel below.
+#[inline(always)]
+fn step_run_with(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+    lanes: bool,
+) {
+    let whole = if lanes && config.integrator.is_generic() { slots.len() / LANES * LANES } else { 0 };
+    let (ls, rs) = slots.split_at_mut(whole);
+    let (la, ra) = actions.split_at(whole * ACT_DIM);
+    let (lo, ro) = outs.split_at_mut(whole);
+    for ((s, a), o) in
+        ls.chunks_exact_mut(LANES).zip(la.chunks_exact(LANES * ACT_DIM)).zip(lo.chunks_exact_mut(LANES))
+    {
+        step_lanes(config, mode, s, a, o);
+    }
+    for ((s, a), o) in rs.iter_mut().zip(ra.chunks_exact(ACT_DIM)).zip(ro.iter_mut()) {
+        step_one(config, mode, s, a, o);
+    }
+}
+
+/// [`Kernel::LanesAvx2`]: the code of [`Kernel::Lanes`], compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn step_run_avx2(
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    step_run_with(config, mode, slots, actions, outs, true)
+}
+
+/// Step a run of consecutive envs with `kernel`.
+pub(crate) fn step_run(
+    kernel: Kernel,
+    config: &EnvConfig,
+    mode: AutoresetMode,
+    slots: &mut [Slot],
+    actions: &[f32],
+    outs: &mut [EnvOutput],
+) {
+    match kernel {
+        Kernel::Scalar => step_run_with(config, mode, slots, actions, outs, false),
+        #[cfg(target_arch = "x86_64")]
+        Kernel::LanesAvx2 if Kernel::LanesAvx2.is_supported() => {
+            // The one unsafe call of the crate: a function compiled for AVX2 may only run
+            // on a CPU that has it.
+            #[allow(unsafe_code)]
+            // SAFETY: `is_supported` has just checked that this CPU has AVX2 and FMA.
+            unsafe {
+                step_run_avx2(config, mode, slots, actions, outs)
+            }
+        }
+        // `set_kernel` refuses an unsupported kernel, so this arm serves `Lanes` alone.
+        Kernel::Lanes | Kernel::LanesAvx2 => step_run_with(config, mode, slots, actions, outs, true),
+    }
 }

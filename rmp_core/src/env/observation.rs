@@ -11,7 +11,7 @@
 //! | 26–28  | `s − s_e`           | {P}   | `[s_min − s_e,i, s_max − s_e,i]` |
 //! | 29–31  | `ṡ`                 | {P}   | `±S_DOT_LIMIT`                 |
 
-use crate::env::EnvConfig;
+use crate::env::spec::EnvConfig;
 use crate::model::{State, StateOf};
 use nalgebra::{Matrix3, Vector3};
 
@@ -19,12 +19,7 @@ use nalgebra::{Matrix3, Vector3};
 pub const OBS_DIM: usize = 32;
 /// Length of the action vector `[f_L, τ_L1..3, u_s1..3]`.
 pub const ACT_DIM: usize = 7;
-/// Bound on `|ρ̇|` (m/s): beyond it the episode ends (`velocity_limit`).
-pub const RHO_DOT_LIMIT: f64 = 5.0;
-/// Bound on each component of `Ω_L` and `Ω_PL` (rad/s): beyond it the episode ends.
-pub const OMEGA_LIMIT: f64 = 50.0;
-/// Bound on each `|ṡ_i|` (m/s): beyond it the episode ends.
-pub const S_DOT_LIMIT: f64 = 5.0;
+pub use crate::env::spec::{OMEGA_LIMIT, RHO_DOT_LIMIT, S_DOT_LIMIT};
 
 /// The observation is the state's flat layout ([`State::to_array`]) in `f32`, with
 /// `ρ` and `s` taken relative to their targets.

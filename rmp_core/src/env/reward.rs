@@ -1,7 +1,7 @@
 //! The reward, the success test and the reasons an episode ends.
 
-use crate::env::EnvConfig;
 use crate::env::observation::rates_within_limits;
+use crate::env::spec::EnvConfig;
 use crate::model::{Model, Params, State};
 use serde::{Deserialize, Serialize};
 

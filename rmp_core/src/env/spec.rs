@@ -3,12 +3,19 @@
 
 use crate::bounds;
 use crate::control::{Gains, Targets};
-use crate::env::observation::{OMEGA_LIMIT, RHO_DOT_LIMIT, S_DOT_LIMIT};
 use crate::error::{self, Result, RmpError};
 use crate::integrator::Integrator;
 use crate::model::{Model, Params};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+/// Bound on `|ρ̇|` (m/s): beyond it the episode ends (`velocity_limit`); the
+/// observation's bound too.
+pub const RHO_DOT_LIMIT: f64 = 5.0;
+/// Bound on each component of `Ω_L` and `Ω_PL` (rad/s): beyond it the episode ends.
+pub const OMEGA_LIMIT: f64 = 50.0;
+/// Bound on each `|ṡ_i|` (m/s): beyond it the episode ends.
+pub const S_DOT_LIMIT: f64 = 5.0;
 
 /// Actuator limits that map the action box `[-1, 1]^7` to physical inputs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -2,7 +2,7 @@
 //! randomisation), and the pushes during it. Every draw comes from the env's own
 //! generator, in a fixed order, so that a seed fixes the episode.
 
-use crate::env::{EnvConfig, TiltSampling};
+use crate::env::spec::{EnvConfig, TiltSampling};
 use crate::lanes::Real;
 use crate::math::axis_angle;
 use crate::model::{Inertial, Model, Params, State, cardan_attitude, cardan_rate_correction, solve_spd3};
