@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
-from rmp_gym import RMPBalanceVectorEnv
+from rmp_gym import RMPBalanceVectorEnv, _rmp_gym
 
 N_ENVS = 8
 MAX_STEPS = 30
@@ -36,7 +36,7 @@ def _assert_infos_equal(ours: dict[str, Any], ref: dict[str, Any], keys: tuple[s
         np.testing.assert_array_equal(ours[key][mask], ref[key][mask], err_msg=key)
 
 
-INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
+INFO_KEYS = _rmp_gym.INFO_KEYS
 
 
 @pytest.mark.parametrize("mode", list(AutoresetMode), ids=lambda m: m.name)

@@ -46,6 +46,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STATE_LEN", convert::STATE_LEN)?;
     m.add("STATE_SLICES", state_slices(m.py())?)?;
     m.add("STATE_SHAPES", state_shapes(m.py())?)?;
+    m.add("INFO_KEYS", PyTuple::new(m.py(), rmp_core::env::INFO_KEYS)?)?;
     m.add("MAX_ENVS", rmp_core::bounds::MAX_ENVS)?;
     m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;

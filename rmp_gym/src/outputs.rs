@@ -6,7 +6,7 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rmp_core::env::{FinalColumns, InfoColumns, OBS_DIM, OutputColumns, RewardTerms};
+use rmp_core::env::{Column, FinalColumns, InfoColumns, OBS_DIM, OutputColumns, RewardTerms};
 
 /// What `reset` returns: `(obs, info)`.
 pub type ResetResult<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>);
@@ -25,16 +25,20 @@ fn obs_array(py: Python<'_>, obs: Vec<f32>) -> Bound<'_, PyArray2<f32>> {
     Array2::from_shape_vec((n, OBS_DIM), obs).expect("N × OBS_DIM values").into_pyarray(py)
 }
 
-/// The info dict (Gymnasium's vector-env convention: one array per key).
+/// The info dict (Gymnasium's vector-env convention: one array per key), keys in the
+/// order of `INFO_KEYS`, then `reward_terms`.
 fn info_dict(py: Python<'_>, info: InfoColumns) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("tilt_deg", PyArray1::from_vec(py, info.tilt_deg))?;
-    d.set_item("lyapunov", PyArray1::from_vec(py, info.lyapunov))?;
-    d.set_item("energy", PyArray1::from_vec(py, info.energy))?;
-    d.set_item("is_success", PyArray1::from_vec(py, info.is_success))?;
-    d.set_item("reason", PyArray1::from_vec(py, info.reason))?;
+    let (columns, reward_terms) = info.into_columns();
+    for (key, column) in columns {
+        match column {
+            Column::F64(v) => d.set_item(key, PyArray1::from_vec(py, v))?,
+            Column::Bool(v) => d.set_item(key, PyArray1::from_vec(py, v))?,
+            Column::U8(v) => d.set_item(key, PyArray1::from_vec(py, v))?,
+        }
+    }
     let terms = PyDict::new(py);
-    for (name, column) in RewardTerms::NAMES.into_iter().zip(info.reward_terms) {
+    for (name, column) in RewardTerms::NAMES.into_iter().zip(reward_terms) {
         terms.set_item(name, PyArray1::from_vec(py, column))?;
     }
     d.set_item("reward_terms", terms)?;

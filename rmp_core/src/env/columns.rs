@@ -4,26 +4,115 @@
 //! ([`crate::env::BatchEnv::step_columns`]).
 
 use crate::env::observation::OBS_DIM;
-use crate::env::output::{EnvOutput, StepInfo};
+use crate::env::output::{EnvOutput, INFO_KEYS, StepInfo, info_keys};
 use crate::env::reward::RewardTerms;
 use crate::error::{Result, try_vec};
 
-/// The info of every env, one column per key.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct InfoColumns {
-    /// Tilt from upright (degrees).
-    pub tilt_deg: Vec<f64>,
-    /// Theorem 1's `V`.
-    pub lyapunov: Vec<f64>,
-    /// Total energy (J).
-    pub energy: Vec<f64>,
-    /// Balanced within the success criteria.
-    pub is_success: Vec<bool>,
-    /// [`crate::env::Termination`] code.
-    pub reason: Vec<u8>,
-    /// The reward's terms, one column per term in the order of [`RewardTerms::NAMES`].
-    pub reward_terms: [Vec<f64>; RewardTerms::COUNT],
+/// A column of [`InfoColumns`] by its type (for front ends that walk the keys).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    /// `f64` values.
+    F64(Vec<f64>),
+    /// Flags.
+    Bool(Vec<bool>),
+    /// Codes.
+    U8(Vec<u8>),
 }
+
+impl From<Vec<f64>> for Column {
+    fn from(v: Vec<f64>) -> Self {
+        Column::F64(v)
+    }
+}
+
+impl From<Vec<bool>> for Column {
+    fn from(v: Vec<bool>) -> Self {
+        Column::Bool(v)
+    }
+}
+
+impl From<Vec<u8>> for Column {
+    fn from(v: Vec<u8>) -> Self {
+        Column::U8(v)
+    }
+}
+
+/// The info columns, their views and writers, from the one list of keys
+/// ([`crate::env::output`]'s `info_keys!`).
+macro_rules! info_columns {
+    ($( $(#[doc = $doc:literal])* $key:ident : $ty:ty => $col:ty $(, serde($($serde:tt)*))? ; )*) => {
+        /// The info of every env, one column per key of [`INFO_KEYS`], then the reward's
+        /// terms.
+        #[derive(Debug, Clone, PartialEq, Default)]
+        pub struct InfoColumns {
+            $( $(#[doc = $doc])* pub $key: Vec<$col>, )*
+            /// The reward's terms, one column per term in the order of [`RewardTerms::NAMES`].
+            pub reward_terms: [Vec<f64>; RewardTerms::COUNT],
+        }
+
+        impl InfoColumns {
+            fn zeroed(n: usize) -> Result<Self> {
+                let mut c = Self::default();
+                $( c.$key = try_vec("num_envs", n, <$col>::default())?; )*
+                for t in &mut c.reward_terms {
+                    *t = try_vec("num_envs", n, 0.0)?;
+                }
+                Ok(c)
+            }
+
+            fn as_mut(&mut self) -> InfoMut<'_> {
+                InfoMut {
+                    $( $key: &mut self.$key, )*
+                    reward_terms: self.reward_terms.each_mut().map(Vec::as_mut_slice),
+                }
+            }
+
+            /// The columns by key, in the order of [`INFO_KEYS`], and the reward's terms in
+            /// the order of [`RewardTerms::NAMES`].
+            ///
+            /// # Example
+            /// ```
+            /// use rmp_core::env::{AutoresetMode, BatchEnv, Column, EnvConfig, INFO_KEYS, OutputColumns};
+            /// let env = BatchEnv::new(EnvConfig::default(), 2, 0, AutoresetMode::NextStep, 1).unwrap();
+            /// let c = OutputColumns::gather(env.outputs(), false).unwrap();
+            /// let (columns, _terms) = c.info.into_columns();
+            /// assert_eq!(columns.each_ref().map(|(k, _)| *k), INFO_KEYS);
+            /// assert!(matches!(&columns[0].1, Column::F64(v) if v.len() == 2));
+            /// ```
+            pub fn into_columns(
+                self,
+            ) -> ([(&'static str, Column); INFO_KEYS.len()], [Vec<f64>; RewardTerms::COUNT]) {
+                ([$( (stringify!($key), Column::from(self.$key)), )*], self.reward_terms)
+            }
+        }
+
+        #[derive(Default)]
+        pub(crate) struct InfoMut<'a> {
+            $( $key: &'a mut [$col], )*
+            reward_terms: [&'a mut [f64]; RewardTerms::COUNT],
+        }
+
+        impl InfoMut<'_> {
+            fn split_at(mut self, k: usize) -> (Self, Self) {
+                let mut tail = Self::default();
+                $( (self.$key, tail.$key) = std::mem::take(&mut self.$key).split_at_mut(k); )*
+                for (head, tail) in self.reward_terms.iter_mut().zip(&mut tail.reward_terms) {
+                    (*head, *tail) = std::mem::take(head).split_at_mut(k);
+                }
+                (self, tail)
+            }
+
+            #[inline]
+            fn set(&mut self, i: usize, info: &StepInfo) {
+                $( self.$key[i] = info.$key.into(); )*
+                for (column, v) in self.reward_terms.iter_mut().zip(info.reward_terms.values()) {
+                    column[i] = v;
+                }
+            }
+        }
+    };
+}
+info_keys!(info_columns);
 
 /// The last observation and info of the envs that ended and were reset at this step
 /// ([`crate::env::AutoresetMode::SameStep`]).
@@ -52,38 +141,6 @@ pub struct OutputColumns {
     pub info: InfoColumns,
     /// Final observations and infos, when asked for.
     pub finals: Option<FinalColumns>,
-}
-
-impl InfoColumns {
-    fn zeroed(n: usize) -> Result<Self> {
-        Ok(Self {
-            tilt_deg: try_vec("num_envs", n, 0.0)?,
-            lyapunov: try_vec("num_envs", n, 0.0)?,
-            energy: try_vec("num_envs", n, 0.0)?,
-            is_success: try_vec("num_envs", n, false)?,
-            reason: try_vec("num_envs", n, 0)?,
-            reward_terms: [
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-                try_vec("num_envs", n, 0.0)?,
-            ],
-        })
-    }
-
-    fn as_mut(&mut self) -> InfoMut<'_> {
-        InfoMut {
-            tilt_deg: &mut self.tilt_deg,
-            lyapunov: &mut self.lyapunov,
-            energy: &mut self.energy,
-            is_success: &mut self.is_success,
-            reason: &mut self.reason,
-            reward_terms: self.reward_terms.each_mut().map(Vec::as_mut_slice),
-        }
-    }
 }
 
 impl OutputColumns {
@@ -161,56 +218,6 @@ impl OutputColumns {
         }
         chunks.push(rest);
         chunks
-    }
-}
-
-pub(crate) struct InfoMut<'a> {
-    tilt_deg: &'a mut [f64],
-    lyapunov: &'a mut [f64],
-    energy: &'a mut [f64],
-    is_success: &'a mut [bool],
-    reason: &'a mut [u8],
-    reward_terms: [&'a mut [f64]; RewardTerms::COUNT],
-}
-
-impl<'a> InfoMut<'a> {
-    fn split_at(self, k: usize) -> (Self, Self) {
-        let (t0, t1) = self.tilt_deg.split_at_mut(k);
-        let (l0, l1) = self.lyapunov.split_at_mut(k);
-        let (e0, e1) = self.energy.split_at_mut(k);
-        let (s0, s1) = self.is_success.split_at_mut(k);
-        let (r0, r1) = self.reason.split_at_mut(k);
-        let [a, b, c, d, e, f, g] = self.reward_terms.map(|t| t.split_at_mut(k));
-        (
-            Self {
-                tilt_deg: t0,
-                lyapunov: l0,
-                energy: e0,
-                is_success: s0,
-                reason: r0,
-                reward_terms: [a.0, b.0, c.0, d.0, e.0, f.0, g.0],
-            },
-            Self {
-                tilt_deg: t1,
-                lyapunov: l1,
-                energy: e1,
-                is_success: s1,
-                reason: r1,
-                reward_terms: [a.1, b.1, c.1, d.1, e.1, f.1, g.1],
-            },
-        )
-    }
-
-    #[inline]
-    fn set(&mut self, i: usize, info: &StepInfo) {
-        self.tilt_deg[i] = info.tilt_deg;
-        self.lyapunov[i] = info.lyapunov;
-        self.energy[i] = info.energy;
-        self.is_success[i] = info.is_success;
-        self.reason[i] = info.reason as u8;
-        for (column, v) in self.reward_terms.iter_mut().zip(info.reward_terms.values()) {
-            column[i] = v;
-        }
     }
 }
 

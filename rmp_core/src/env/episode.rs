@@ -2,7 +2,7 @@
 //! episode logic around the integration: reset, the action and push that begin a
 //! control step, the end checks, reward, observation and info that finish it, and the
 //! same-step autoreset. The integration in between is the kernels' ([`crate::env::kernel`]):
-//! [`step_one`] for one env in `f64`, or the lane kernels for four envs at once.
+//! `step_one` for one env in `f64`, or the lane kernels for four envs at once.
 
 use crate::control::lyapunov_shaping;
 use crate::env::action::{action_to_input_within, applied_action_within, episode_limits};

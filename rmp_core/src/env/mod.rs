@@ -5,7 +5,7 @@
 //! * [`action`]: the action box, the physical inputs, and Theorem 1 as an expert;
 //! * [`start`]: start states, domain randomisation and pushes;
 //! * [`reward`](mod@reward): reward, success and termination;
-//! * [`output`]: what a reset or step reports for one env;
+//! * [`output`]: what a reset or step reports for one env (its info keys declared once);
 //! * [`episode`]: one env's slot and episode logic (reset, begin and finish a step);
 //! * [`kernel`]: the machine code of a batch step (scalar, SIMD lanes, AVX2 lanes);
 //! * [`batch`]: `N` envs reset and stepped together;
@@ -30,11 +30,11 @@ pub use action::{
     expert_actions, input_to_action, input_to_action_within,
 };
 pub use batch::BatchEnv;
-pub use columns::{FinalColumns, InfoColumns, OutputColumns};
+pub use columns::{Column, FinalColumns, InfoColumns, OutputColumns};
 pub use episode::AutoresetMode;
 pub use kernel::Kernel;
 pub use observation::{ACT_DIM, OBS_DIM, decode, encode, observation_bounds};
-pub use output::{EnvOutput, StepInfo};
+pub use output::{EnvOutput, INFO_KEYS, StepInfo};
 pub use reward::{RewardTerms, Termination, action_rate_cost, is_success, reward, reward_terms, termination};
 pub use spec::{
     ActionLimits, DomainRandomization, EnvConfig, Pushes, ResidualExpert, RewardWeights, StartDistribution,

@@ -1,31 +1,61 @@
 //! The records a batch writes for each env at each reset and step: [`EnvOutput`] and its
-//! [`StepInfo`].
+//! [`StepInfo`], whose keys are declared once, in [`info_keys!`](crate::env::output),
+//! for the records, the columns ([`crate::env::columns`]) and the front ends alike.
 
 use crate::env::observation::OBS_DIM;
 use crate::env::reward::{RewardTerms, Termination};
 use serde::{Deserialize, Serialize};
 
-/// What `info` reports about one env at one instant. The energies of a finite but
-/// enormous state (after an absurd push) can be `inf`; snapshots carry them exactly.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct StepInfo {
-    /// Tilt from upright (degrees).
-    #[serde(with = "crate::serde_float")]
-    pub tilt_deg: f64,
-    /// Theorem 1's `V = V_L + V_P` with the configured gains.
-    #[serde(with = "crate::serde_float")]
-    pub lyapunov: f64,
-    /// Total energy `E = T + V_grav` (J).
-    #[serde(with = "crate::serde_float")]
-    pub energy: f64,
-    /// Balanced within the success criteria.
-    pub is_success: bool,
-    /// Why the episode terminated, if it did.
-    pub reason: Termination,
-    /// The terms of the step's reward, which sum to it (all zero after a reset).
-    #[serde(default)]
-    pub reward_terms: RewardTerms,
+/// The info keys of a step, declared once (as EnvPool's `StateSpec` declares a state):
+/// each key's doc, name, type in a [`StepInfo`] and type in its column (and numpy
+/// array), with its serde attribute if any. `info_keys!(m)` calls the macro `m` with the
+/// list: [`StepInfo`], [`INFO_KEYS`], [`crate::env::InfoColumns`] and its writers are
+/// generated from it, and the bindings and Python read [`INFO_KEYS`]. A new key is one
+/// entry here (and the code that computes it). `reward_terms` ([`RewardTerms`]), a
+/// record of named terms, follows the keys in every form.
+macro_rules! info_keys {
+    ($m:ident) => {
+        $m! {
+            /// Tilt from upright (degrees).
+            tilt_deg: f64 => f64, serde(with = "crate::serde_float");
+            /// Theorem 1's `V = V_L + V_P` with the configured gains.
+            lyapunov: f64 => f64, serde(with = "crate::serde_float");
+            /// Total energy `E = T + V_grav` (J).
+            energy: f64 => f64, serde(with = "crate::serde_float");
+            /// Balanced within the success criteria.
+            is_success: bool => bool;
+            /// Why the episode terminated, if it did (in a column: the
+            /// [`Termination`](crate::env::Termination) code).
+            reason: Termination => u8;
+        }
+    };
 }
+pub(crate) use info_keys;
+
+macro_rules! step_info {
+    ($( $(#[doc = $doc:literal])* $key:ident : $ty:ty => $col:ty $(, serde($($serde:tt)*))? ; )*) => {
+        /// What `info` reports about one env at one instant: the keys of [`INFO_KEYS`],
+        /// then the reward's terms.
+        /// The energies of a finite but enormous state (after an absurd push) can be `inf`;
+        /// snapshots carry them exactly.
+        #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+        pub struct StepInfo {
+            $(
+                $(#[doc = $doc])*
+                $(#[serde($($serde)*)])?
+                pub $key: $ty,
+            )*
+            /// The terms of the step's reward, which sum to it (all zero after a reset).
+            #[serde(default)]
+            pub reward_terms: RewardTerms,
+        }
+
+        /// The names of the info keys, in order (Python's `INFO_KEYS`); `reward_terms`
+        /// follows them, a dict of [`RewardTerms::NAMES`].
+        pub const INFO_KEYS: [&str; [$(stringify!($key)),*].len()] = [$(stringify!($key)),*];
+    };
+}
+info_keys!(step_info);
 
 /// The outputs of one env for the last reset or step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

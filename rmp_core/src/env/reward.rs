@@ -38,6 +38,13 @@ impl Termination {
     }
 }
 
+impl From<Termination> for u8 {
+    /// The reason's code (its column in [`crate::env::InfoColumns`]).
+    fn from(t: Termination) -> u8 {
+        t as u8
+    }
+}
+
 /// Check the state against the episode-ending conditions of `config`, in order of
 /// precedence (the limits are the nominal `config.params`').
 #[inline]

@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ACT_DIM",
+    "INFO_KEYS",
     "MAX_ENVS",
     "MAX_SUBSTEPS",
     "MAX_THREADS",
@@ -56,6 +57,9 @@ OBS_DIM: int
 """Length of the observation vector (32)."""
 ACT_DIM: int
 """Length of the action vector (7)."""
+INFO_KEYS: tuple[str, ...]
+"""The info keys of a step, in the core's order (``rmp_core::env::INFO_KEYS``): one array
+each in a batch's info dict, which then holds ``reward_terms``, a dict of arrays."""
 STATE_LEN: int
 """Length of the flat state vector (32)."""
 STATE_SLICES: dict[str, slice]

@@ -344,35 +344,18 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         return out
 
     def _infos(self, info: dict[str, Any], dones: NDArray[np.bool_] | None) -> list[dict[str, Any]]:
-        tilt, lyap, energy = info["tilt_deg"], info["lyapunov"], info["energy"]
-        success, reason = info["is_success"], info["reason"]
+        columns = {key: info[key] for key in INFO_KEYS}
         terms = info["reward_terms"]
         if dones is not None and dones.any():
             # For an ended episode SB3 reads the info of its final state.
             fin = info["final_info"]
-            tilt = np.where(dones, fin["tilt_deg"], tilt)
-            lyap = np.where(dones, fin["lyapunov"], lyap)
-            energy = np.where(dones, fin["energy"], energy)
-            success = np.where(dones, fin["is_success"], success)
-            reason = np.where(dones, fin["reason"], reason)
+            columns = {k: np.where(dones, fin[k], v) for k, v in columns.items()}
             terms = {k: np.where(dones, fin["reward_terms"][k], v) for k, v in terms.items()}
+        columns["reason"] = reason_strings(columns["reason"])
+        # Python floats, bools and strings, one row per env, keys in the core's order.
+        rows = zip(*(columns[k].tolist() for k in INFO_KEYS), strict=True)
         infos = [
-            {
-                "tilt_deg": t,
-                "lyapunov": v,
-                "energy": e,
-                "is_success": bool(s),
-                "reason": REASONS[r],
-                "TimeLimit.truncated": False,
-            }
-            for t, v, e, s, r in zip(
-                tilt.tolist(),
-                lyap.tolist(),
-                energy.tolist(),
-                success.tolist(),
-                reason.tolist(),
-                strict=True,
-            )
+            {**dict(zip(INFO_KEYS, row, strict=True)), "TimeLimit.truncated": False} for row in rows
         ]
         # The reward's terms, one dict per env (rows of the core's columns).
         names = list(terms)

@@ -18,7 +18,8 @@ from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, freeze, make_config, thaw
 
 REASONS = _rmp_gym.BatchEnv.reason_names()
-INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
+INFO_KEYS: tuple[str, ...] = _rmp_gym.INFO_KEYS
+"""The core's info keys (``reward_terms``, a dict, follows them)."""
 NO_LIMIT = 2**32 - 1
 """The core's ``max_episode_steps`` when an outer ``TimeLimit`` owns truncation."""
 RESET_ONLY_FIELDS = frozenset({"start", "randomization"})

@@ -272,14 +272,10 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
 
     @staticmethod
     def _info(info: dict[str, Any]) -> dict[str, Any]:
-        return {
-            "tilt_deg": float(info["tilt_deg"][0]),
-            "lyapunov": float(info["lyapunov"][0]),
-            "energy": float(info["energy"][0]),
-            "is_success": bool(info["is_success"][0]),
-            "reason": REASONS[int(info["reason"][0])],
-            "reward_terms": {k: float(v[0]) for k, v in info["reward_terms"].items()},
-        }
+        out = {key: info[key][0].item() for key in INFO_KEYS}  # float, bool, int
+        out["reason"] = REASONS[out["reason"]]
+        out["reward_terms"] = {k: float(v[0]) for k, v in info["reward_terms"].items()}
+        return out
 
 
 def vector_infos(info: dict[str, Any], mask: NDArray[np.bool_] | None = None) -> dict[str, Any]:
