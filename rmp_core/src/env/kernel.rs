@@ -176,7 +176,7 @@ fn gather_input<const L: usize>(u: &[&Input; L]) -> InputOf<Lanes<L>> {
 /// Whether every component of lane `i` is finite.
 #[inline(always)]
 fn lane_is_finite<const L: usize>(x: &StateOf<Lanes<L>>, i: usize) -> bool {
-    x.components().all(|v| v.0[i].is_finite())
+    x.all(|v| v.0[i].is_finite())
 }
 
 /// Write lane `i` of a lane state into `out`.

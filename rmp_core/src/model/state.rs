@@ -113,6 +113,49 @@ const fn layout<const N: usize>(spec: [(&'static str, FieldKind); N]) -> [Field;
     out
 }
 
+/// Run `$body` once for each of the 8 fields, with the constant `$k` its index: each
+/// field's loop then has a constant length and unrolls (a loop over the array of
+/// [`StateOf::fields`] does not, and the batch's hot path walks states).
+macro_rules! each_field {
+    ($k:ident => $body:expr) => {{
+        {
+            const $k: usize = 0;
+            $body;
+        }
+        {
+            const $k: usize = 1;
+            $body;
+        }
+        {
+            const $k: usize = 2;
+            $body;
+        }
+        {
+            const $k: usize = 3;
+            $body;
+        }
+        {
+            const $k: usize = 4;
+            $body;
+        }
+        {
+            const $k: usize = 5;
+            $body;
+        }
+        {
+            const $k: usize = 6;
+            $body;
+        }
+        {
+            const $k: usize = 7;
+            $body;
+        }
+    }};
+}
+
+// each_field! walks as many fields as FIELDS lists.
+const _: () = assert!(StateOf::<f64>::FIELDS.len() == 8);
+
 /// The canonical layout of a state, the one definition that every flat form of it
 /// follows (the bindings' arrays, Python's `STATE_SLICES`, the observation):
 /// `ρ, ρ̇, R_L (row-major), Ω_L, R_PL (row-major), Ω_PL, s, ṡ`, 32 values.
@@ -120,7 +163,7 @@ const fn layout<const N: usize>(spec: [(&'static str, FieldKind); N]) -> [Field;
 /// [`StateOf::fields`], [`StateOf::fields_mut`] and [`StateOf::splat`] list the fields
 /// in this order (a unit test holds them and serde's names to this table); every other
 /// walk over a state ([`StateOf::to_array`], [`StateOf::from_array`], [`StateOf::map`],
-/// [`StateOf::zip_apply`], [`StateOf::components`]) goes through them.
+/// [`StateOf::zip_apply`], [`StateOf::all`]) goes through them.
 impl<T: Scalar> StateOf<T> {
     /// The fields in order, with their offsets in the flat layout.
     pub const FIELDS: [Field; 8] = layout([
@@ -185,10 +228,13 @@ impl<T: Scalar> StateOf<T> {
         ]
     }
 
-    /// Every component, field by field (a matrix column by column).
+    /// Whether `f` holds for every component.
     #[inline(always)]
-    pub fn components(&self) -> impl Iterator<Item = &T> {
-        self.fields().into_iter().flatten()
+    pub fn all(&self, mut f: impl FnMut(&T) -> bool) -> bool {
+        let v = self.fields();
+        let mut ok = true;
+        each_field!(K => ok = ok && v[K].iter().all(&mut f));
+        ok
     }
 
     /// Call `f` on each component of `self` with the same component of `other`, in place.
@@ -202,11 +248,12 @@ impl<T: Scalar> StateOf<T> {
     /// ```
     #[inline(always)]
     pub fn zip_apply<U: Scalar>(&mut self, other: &StateOf<U>, mut f: impl FnMut(&mut T, &U)) {
-        for (a, b) in self.fields_mut().into_iter().zip(other.fields()) {
-            for (a, b) in a.iter_mut().zip(b) {
+        let (a, b) = (self.fields_mut(), other.fields());
+        each_field!(K => {
+            for (a, b) in a[K].iter_mut().zip(b[K]) {
                 f(a, b);
             }
-        }
+        });
     }
 
     /// The state with `f` applied to every component.
@@ -234,11 +281,13 @@ impl<T: Scalar> StateOf<T> {
         T: Copy + Zero,
     {
         let mut a = [T::zero(); STATE_LEN];
-        for (f, values) in Self::FIELDS.iter().zip(self.fields()) {
-            for (k, v) in values.iter().enumerate() {
-                a[f.offset + f.kind.flat_index(k)] = *v;
+        let v = self.fields();
+        each_field!(K => {
+            let f = Self::FIELDS[K];
+            for (k, x) in v[K].iter().enumerate() {
+                a[f.offset + f.kind.flat_index(k)] = *x;
             }
-        }
+        });
         a
     }
 
@@ -249,11 +298,13 @@ impl<T: Scalar> StateOf<T> {
         T: Copy + Zero,
     {
         let mut x = Self::splat(T::zero());
-        for (f, values) in Self::FIELDS.iter().zip(x.fields_mut()) {
-            for (k, v) in values.iter_mut().enumerate() {
-                *v = a[f.offset + f.kind.flat_index(k)];
+        let v = x.fields_mut();
+        each_field!(K => {
+            let f = Self::FIELDS[K];
+            for (k, x) in v[K].iter_mut().enumerate() {
+                *x = a[f.offset + f.kind.flat_index(k)];
             }
-        }
+        });
         x
     }
 }
@@ -337,7 +388,7 @@ impl State {
     /// ```
     #[inline]
     pub fn is_finite(&self) -> bool {
-        self.components().all(|x| x.is_finite())
+        self.all(|x| x.is_finite())
     }
 
     /// Whether every component is finite and both rotations are rotations (to
@@ -532,7 +583,7 @@ mod tests {
             assert_eq!(first, Some(100.0 + k as f64), "{}", f.name);
         }
         let s = StateOf::splat(3.0);
-        assert!(s.components().all(|v| *v == 3.0) && s.components().count() == State::LEN);
+        assert!(s.all(|v| *v == 3.0) && s.to_array() == [3.0; State::LEN]);
     }
 
     /// The flat layout is row-major for rotations and round-trips.
