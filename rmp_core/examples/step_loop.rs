@@ -9,7 +9,7 @@ fn main() {
     let a: Vec<usize> = args.iter().filter_map(|s| s.parse().ok()).collect();
     let (n, steps, threads) =
         (*a.first().unwrap_or(&4096), *a.get(1).unwrap_or(&500), *a.get(2).unwrap_or(&1));
-    let kernel = args.iter().find_map(|s| Kernel::from_name(s)).unwrap_or_else(Kernel::best);
+    let kernel = args.iter().find_map(|s| Kernel::from_name(s).ok()).unwrap_or_else(Kernel::best);
     let mut env = BatchEnv::new(EnvConfig::default(), n, 0, AutoresetMode::NextStep, threads).unwrap();
     env.set_kernel(kernel).unwrap();
     let actions: Vec<f32> = (0..n * ACT_DIM).map(|k| if k % ACT_DIM == 1 { 0.05 } else { 0.0 }).collect();

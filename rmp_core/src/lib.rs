@@ -10,7 +10,8 @@
 //! * [`analysis`]: equilibria and linearisation (Proposition 2);
 //! * [`scenario`]: the simulation of Section 5;
 //! * [`env`](mod@env): a batched reinforcement-learning environment, `RMPBalance-v0`;
-//! * [`bounds`]: the upper bound of every size and count a caller can ask for.
+//! * [`bounds`]: the upper bound of every size and count a caller can ask for;
+//! * [`names`]: the string names of the enums (serde's, one mechanism for all).
 //!
 //! Frames: `Ω_L` is in the leg frame {L}; `Ω_PL`, `Ω_P`, `s` are in the PMA frame {P};
 //! gravity points along `+e3` of the inertial frame {I}.
@@ -24,6 +25,7 @@ pub mod integrator;
 pub mod lanes;
 pub mod math;
 pub mod model;
+pub mod names;
 pub mod scenario;
 mod serde_float;
 mod serde_mat;

@@ -9,6 +9,7 @@
 use crate::errors::invalid;
 use numpy::{Element, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::PyResult;
+use rmp_core::names::from_name;
 use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
 use serde::de::DeserializeOwned;
 
@@ -77,14 +78,14 @@ pub fn config(json: Option<&str>) -> Result<EnvConfig, RmpError> {
     json.map(EnvConfig::from_json).transpose().map(Option::unwrap_or_default)
 }
 
-/// Parse a model name.
+/// Parse a model name (`rmp_core::names`: serde's names).
 pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
-    name.map(|n| parse("model", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
+    name.map(|n| from_name("model", n)).transpose().map(Option::unwrap_or_default)
 }
 
 /// Parse an integrator name.
 pub fn integrator(name: Option<&str>) -> Result<Integrator, RmpError> {
-    name.map(|n| parse("integrator", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
+    name.map(|n| from_name("integrator", n)).transpose().map(Option::unwrap_or_default)
 }
 
 /// Serialise any core struct as JSON.

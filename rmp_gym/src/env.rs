@@ -9,12 +9,7 @@ use pyo3::prelude::*;
 use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, Kernel, OutputColumns, Termination};
 
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
-    match mode {
-        "next_step" => Ok(AutoresetMode::NextStep),
-        "same_step" => Ok(AutoresetMode::SameStep),
-        "disabled" => Ok(AutoresetMode::Disabled),
-        other => Err(invalid("autoreset_mode", format!("unknown mode {other:?}"))),
-    }
+    guard(|| rmp_core::names::from_name("autoreset_mode", mode))
 }
 
 /// `N` RMPs reset and stepped together (see `rmp_core::env::BatchEnv`).
@@ -75,22 +70,19 @@ impl PyBatchEnv {
     /// The kernel that integrates a step: `"scalar"`, `"lanes"` or `"lanes_avx2"`
     /// (results do not depend on it; the default is the fastest this CPU runs).
     #[getter]
-    fn kernel(&self) -> &'static str {
+    fn kernel(&self) -> String {
         self.inner.kernel().name()
     }
 
     #[setter]
     fn set_kernel(&mut self, kernel: &str) -> PyResult<()> {
-        let k = Kernel::from_name(kernel).ok_or_else(|| {
-            let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
-            invalid("kernel", format!("{kernel:?} is not one of {names:?}"))
-        })?;
+        let k = guard(|| Kernel::from_name(kernel))?;
         guard(|| self.inner.set_kernel(k))
     }
 
     /// The kernels this CPU runs, from the slowest.
     #[staticmethod]
-    fn supported_kernels() -> Vec<&'static str> {
+    fn supported_kernels() -> Vec<String> {
         Kernel::supported().map(Kernel::name).collect()
     }
 

@@ -23,13 +23,17 @@ use crate::env::observation::ACT_DIM;
 use crate::env::output::EnvOutput;
 use crate::env::spec::EnvConfig;
 use crate::env::start::scaled_inertial;
+use crate::error::Result;
 use crate::integrator::rkmk4_step_of;
 use crate::lanes::Lanes;
 use crate::model::{Input, InputOf, State, StateOf};
+use crate::names;
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
-/// The kernel of a batch step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// The kernel of a batch step (named as the other enums, by serde: [`crate::names`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Kernel {
     /// One env at a time in `f64`.
     Scalar,
@@ -45,25 +49,22 @@ impl Kernel {
     /// Every kernel, from the slowest.
     pub const ALL: [Kernel; 3] = [Kernel::Scalar, Kernel::Lanes, Kernel::LanesAvx2];
 
-    /// The kernel's name, as Python and the benchmarks spell it.
+    /// The kernel's name, as Python and the benchmarks spell it ([`names::name_of`]).
     ///
     /// # Example
     /// ```
     /// use rmp_core::env::Kernel;
     /// assert_eq!(Kernel::LanesAvx2.name(), "lanes_avx2");
-    /// assert_eq!(Kernel::from_name("lanes"), Some(Kernel::Lanes));
+    /// assert_eq!(Kernel::from_name("lanes").unwrap(), Kernel::Lanes);
+    /// assert!(Kernel::from_name("avx512").unwrap_err().to_string().starts_with("kernel: unknown variant"));
     /// ```
-    pub fn name(self) -> &'static str {
-        match self {
-            Kernel::Scalar => "scalar",
-            Kernel::Lanes => "lanes",
-            Kernel::LanesAvx2 => "lanes_avx2",
-        }
+    pub fn name(self) -> String {
+        names::name_of(self)
     }
 
-    /// The kernel called `name`.
-    pub fn from_name(name: &str) -> Option<Kernel> {
-        Kernel::ALL.into_iter().find(|k| k.name() == name)
+    /// The kernel called `name` ([`names::from_name`]).
+    pub fn from_name(name: &str) -> Result<Kernel> {
+        names::from_name("kernel", name)
     }
 
     /// Whether this CPU can run the kernel.
