@@ -1,4 +1,4 @@
-"""Train PPO on RMPBalance-v0 (or RMPSwingUp-v0) from a config file keyed by env id.
+"""Train PPO or SAC on RMPBalance-v0 (or RMPSwingUp-v0) from a config file keyed by env id.
 
     python -m training.train --config training/configs/ppo.yml --seed 0
     python -m training.train --env RMPSwingUp-v0 --seed 0 --torch-threads 2
@@ -6,6 +6,13 @@
     python -m training.train --config training/configs/ppo_robust.yml --seed 0 --ship ppo_robust
 
     python -m training.train --config training/configs/ppo_fast.yml --seed 0 --stop-at 0.95
+    python -m training.train --config training/configs/sac.yml --seed 0
+    python -m training.train --seed 0 --set hyperparams.learning_rate=1e-4 --set n_envs=64
+
+The config's ``algo`` (``ppo``, the default, or ``sac``) names the stable-baselines3
+algorithm; ``hyperparams`` are its keyword arguments. ``--set KEY=VALUE`` overrides one
+entry of the config (a dotted path into it; the value read as YAML), as ``training.sweep``
+does for its grids.
 
 A run directory (``runs/<env>_<seed>_<time>``) records the config, the package version,
 TensorBoard logs, evaluations (with success rate), checkpoints and the final model with its
@@ -22,12 +29,15 @@ import json
 import platform
 import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
 import yaml
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import (
     BaseCallback,
     CallbackList,
@@ -45,6 +55,9 @@ from training.common import (
     load_config,
     policy_kwargs,
 )
+
+#: The algorithms a config's ``algo`` may name (its ``hyperparams`` are their kwargs).
+ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 
 
 def make_venv(
@@ -69,9 +82,16 @@ class TimedEval(EvalCallback):
     training wall time before it (evaluations excluded) and the wall time since training
     started (included); stops training at ``stop_at`` success if given."""
 
-    def __init__(self, *args, stop_at: float | None = None, **kwargs) -> None:
+    def __init__(
+        self,
+        *args,
+        stop_at: float | None = None,
+        on_eval: Callable[[dict[str, float]], None] | None = None,
+        **kwargs,
+    ) -> None:
         super().__init__(*args, **kwargs)
         self.stop_at = stop_at
+        self.on_eval = on_eval
         self.curve: list[dict[str, float]] = []
         self.t_start = time.perf_counter()
         self.eval_s = 0.0
@@ -94,6 +114,8 @@ class TimedEval(EvalCallback):
                 "wall_s": round(t1 - self.t_start, 2),
             }
         )
+        if self.on_eval is not None:
+            self.on_eval(self.curve[-1])
         if self.stop_at is not None and success >= self.stop_at:
             return False
         return go_on
@@ -137,16 +159,74 @@ def ship(run_dir: Path, name: str, meta: dict, summary: dict) -> Path:
     return dest / f"{name}.zip"
 
 
-def train(args: argparse.Namespace) -> Path:
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: YAML (``64``, ``true``, ``[64, 64]``, ``auto``), with numbers
+    such as ``1e-4`` (YAML 1.1 reads them as strings) as floats."""
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
+
+
+def apply_overrides(cfg: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
+    """``cfg`` with each ``KEY=VALUE`` set (``KEY`` a dotted path: ``hyperparams.gamma``);
+    ``ValueError`` for an entry without ``=`` or a path through a non-mapping."""
+    for item in overrides:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set: expected KEY=VALUE, got {item!r}")
+        *parents, last = key.split(".")
+        node = cfg
+        for part in parents:
+            node = node.setdefault(part, {})
+            if not isinstance(node, dict):
+                raise ValueError(f"--set {key}: {part!r} is not a mapping in the config")
+        node[last] = parse_value(text)
+    return cfg
+
+
+def algo_kwargs(algo: str, hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """The config's ``hyperparams`` as the algorithm's kwargs: names in ``policy_kwargs``
+    resolved, an off-policy ``train_freq`` given as a list (``[1, episode]``) a tuple."""
+    hp = dict(hyperparams)
+    hp["policy_kwargs"] = policy_kwargs(hp.get("policy_kwargs", {}))
+    if algo != "ppo" and isinstance(hp.get("train_freq"), list):
+        hp["train_freq"] = tuple(hp["train_freq"])
+    return hp
+
+
+def resolve_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The config a run of ``args`` trains: the file's entry for ``args.env`` with the
+    command line's overrides (``--timesteps``, ``--n-envs``, ``--set``), as its
+    ``config.yml`` records it."""
     cfg = load_config(args.config, args.env)
     if args.timesteps is not None:
         cfg["n_timesteps"] = args.timesteps
     if args.n_envs is not None:
         cfg["n_envs"] = args.n_envs
+    apply_overrides(cfg, getattr(args, "set", None) or [])
+    algo = cfg.get("algo", "ppo")
+    if algo not in ALGOS:
+        raise ValueError(f"algo: {algo!r} in {args.config} is not one of {sorted(ALGOS)}")
+    return cfg
+
+
+def train(
+    args: argparse.Namespace, on_eval: Callable[[dict[str, float]], None] | None = None
+) -> Path:
+    """One training run into ``args.run_dir`` (see the module); ``on_eval`` is called with
+    each evaluation's entry of ``curve.json`` as it is made (``training.sweep`` reports
+    them to Ray Tune)."""
+    cfg = resolve_config(args)
+    algo = cfg.get("algo", "ppo")
     torch.set_num_threads(args.torch_threads)
     run_dir = Path(args.run_dir or f"runs/{args.env}_{args.seed}_{time.strftime('%Y%m%d-%H%M%S')}")
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = {
+        "algo": algo,
         "env_id": args.env,
         "seed": args.seed,
         "config": cfg,
@@ -162,9 +242,8 @@ def train(args: argparse.Namespace) -> Path:
     eval_env = make_venv(
         cfg, cfg["n_eval_episodes"], args.seed + 10_000, training=False, env_id=args.env
     )
-    hp = dict(cfg["hyperparams"])
-    hp["policy_kwargs"] = policy_kwargs(hp.get("policy_kwargs", {}))
-    model = PPO(
+    hp = algo_kwargs(algo, cfg["hyperparams"])
+    model = ALGOS[algo](
         cfg.get("policy", "MlpPolicy"),
         venv,
         seed=args.seed,
@@ -183,6 +262,7 @@ def train(args: argparse.Namespace) -> Path:
         deterministic=True,
         verbose=1,
         stop_at=args.stop_at,
+        on_eval=on_eval,
     )
     callbacks: list[BaseCallback] = [timed]
     if cfg.get("checkpoint_freq"):
@@ -220,10 +300,9 @@ def train(args: argparse.Namespace) -> Path:
     return run_dir
 
 
-def main(argv: list[str] | None = None) -> None:
-    import sys
-
-    argv = sys.argv[1:] if argv is None else argv
+def parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m training.train`` (``training.sweep`` builds its
+    trials' arguments with it too)."""
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--config", default=str(DEFAULT_CONFIG))
     p.add_argument("--env", default="RMPBalance-v0")
@@ -249,7 +328,21 @@ def main(argv: list[str] | None = None) -> None:
         help="copy the result to rmp_gym/data/policies/NAME.* (package data; default NAME: "
         "ppo_rmpbalance or ppo_rmpswingup, by --env)",
     )
-    args = p.parse_args(argv)
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config entry, a dotted path (hyperparams.learning_rate=1e-4); repeatable",
+    )
+    return p
+
+
+def main(argv: list[str] | None = None) -> None:
+    import sys
+
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser().parse_args(argv)
     args.argv = argv
     train(args)
 
