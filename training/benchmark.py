@@ -82,8 +82,9 @@ def learned_policy(
     return LearnedPolicy(model, shipped_vn, check_digest=True)
 
 
-#: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row.
-SHIPPED_METHODS = ("ppo_robust", "ppo_residual")
+#: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row
+#: where ``rmp_gym/data/policies/<name>.zip`` exists (``training.train --ship <name>``).
+SHIPPED_METHODS = ("ppo_robust", "ppo_residual", "sac")
 
 
 def shipped_method(name: str) -> LearnedPolicy:
@@ -396,7 +397,9 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         default=[*CONDITIONS, *SWINGUP_CONDITIONS],
         choices=[*CONDITIONS, *SWINGUP_CONDITIONS],
     )
-    p.add_argument("--model", default=None, help="an SB3 PPO .zip (default: the shipped one)")
+    p.add_argument(
+        "--model", default=None, help="an SB3 PPO or SAC .zip (default: the shipped PPO)"
+    )
     p.add_argument(
         "--vecnormalize",
         default=None,
