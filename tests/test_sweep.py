@@ -2,7 +2,8 @@
 training.sweep`` runs 2 trials of a few thousand steps on an embedded Ray, each writing
 the run directory of ``training.train`` and reporting its evaluations to Tune; the same
 command with ``--resume`` restores the Tune experiment and retrains nothing; a finished
-run directory is skipped by any sweep, and one of another config is never overwritten."""
+run directory is skipped by any sweep, one of another config is never overwritten, and an
+interrupted one is trained again."""
 
 from __future__ import annotations
 
@@ -106,6 +107,22 @@ def test_a_finished_run_dir_is_skipped_and_another_config_refused(
     with pytest.raises(RuntimeError, match="another config"):
         sweep.execute(other, reports.append)
     assert (Path(spec["run_dir"]) / "model.zip").stat().st_mtime_ns == stamp
+
+
+def test_an_interrupted_run_dir_is_trained_again(tmp_path: Path) -> None:
+    args = sweep.parser().parse_args([*_argv(tmp_path / "runs"), "--seeds", "0"])
+    [spec] = sweep.trials(args)
+    run = Path(spec["run_dir"])
+    run.mkdir(parents=True)
+    (run / "config.yml").write_text("interrupted: true\n")  # training.train had begun
+    (run / "model.zip").write_bytes(b"a stale checkpoint")
+    reports: list[dict] = []
+    final = sweep.execute(spec, reports.append)
+    assert final["finished"] and not final["skipped"]
+    assert [r["env_steps"] for r in reports] == [1024, 2048, 2048]
+    assert yaml.safe_load((run / "config.yml").read_text())["algo"] == "ppo"
+    assert (run / "model.zip").stat().st_size > 1000
+    assert json.loads((run / "summary.json").read_text())["timesteps"] == 2048
 
 
 def test_grid_points_and_method_names() -> None:

@@ -212,7 +212,10 @@ def sweep(args: argparse.Namespace) -> int:
         env = {"working_dir": str(REPO), "excludes": exclude}
         ray.init(address=args.address, runtime_env=env, log_to_driver=args.verbose)
     else:
+        # address="local": a new Ray of our own, even where a cluster's address is known
+        # (RAY_ADDRESS, or a ``ray start`` on this machine, which ray.init() would join).
         ray.init(
+            address="local",
             num_cpus=args.num_cpus or os.cpu_count(),
             include_dashboard=False,
             log_to_driver=args.verbose,
