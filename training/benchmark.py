@@ -174,6 +174,7 @@ class Episodes:
     chatter: np.ndarray  # mean ‖a_k − a_{k−1}‖² per step, in action units
     peak_tau: np.ndarray
     reason: np.ndarray
+    final_tilt_deg: np.ndarray  # tilt at the last step of an episode that ran to the end
 
 
 def run_episodes(
@@ -211,6 +212,7 @@ def run_episodes(
     prev_actions: np.ndarray | None = None
     success, ended_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     last_unsettled = np.zeros(n)
+    final_tilt = np.full(n, np.nan)
     reason = np.full(n, "", dtype=object)
     trace: dict[str, list] = {"states": [], "inputs": []} if record else {}
     for k in range(steps):
@@ -238,6 +240,8 @@ def run_episodes(
         last_unsettled[alive & unsettled] = t
         ended = alive & (term | trunc)
         success[ended] = info["is_success"][ended]
+        to_end = ended & ~term
+        final_tilt[to_end] = info["tilt_deg"][to_end]
         ended_early[ended & term] = True
         reason[ended & term] = info["reason"][ended & term]
         alive &= ~ended
@@ -252,7 +256,9 @@ def run_episodes(
         rec["t"] = np.arange(len(rec["states"])) * dt
     fell = reason == "fell"
     chatter = chatter / np.maximum(steps_alive, 1)
-    episodes = Episodes(success, fell, ended_early, settle, ret, effort, chatter, peak, reason)
+    episodes = Episodes(
+        success, fell, ended_early, settle, ret, effort, chatter, peak, reason, final_tilt
+    )
     return episodes, rec
 
 
@@ -272,6 +278,7 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
     k = int(ep.success.sum())
     lo, hi = wilson(k, n)
     settle = ep.settle_s[~np.isnan(ep.settle_s)]
+    final_tilt = ep.final_tilt_deg[~np.isnan(ep.final_tilt_deg)]
     return {
         "policy": name,
         "condition": cond,
@@ -282,6 +289,7 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
         "fall_rate": float(ep.fell.mean()),
         "limit_rate": float((ep.ended & ~ep.fell).mean()),
         "median_settle_s": float(np.median(settle)) if len(settle) else math.nan,
+        "median_final_tilt_deg": float(np.median(final_tilt)) if len(final_tilt) else math.nan,
         "mean_return": float(ep.ret.mean()),
         "effort": float(ep.effort.mean()),
         "chatter": float(ep.chatter.mean()),
@@ -292,17 +300,19 @@ def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
 def markdown(rows: list[dict[str, Any]]) -> str:
     head = (
         "| condition | policy | success (95 % CI) | falls | limits | median settle (s) "
-        "| mean return | effort | chatter | peak ‖τ_L‖ (N·m) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n"
+        "| median final tilt (°) | mean return | effort | chatter | peak ‖τ_L‖ (N·m) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = []
     for r in rows:
         settle = "—" if math.isnan(r["median_settle_s"]) else f"{r['median_settle_s']:.2f}"
+        tilt = r["median_final_tilt_deg"]
+        final = "—" if math.isnan(tilt) else f"{tilt:.3f}"
         lines.append(
             f"| {r['condition']} | {r['policy']} | {100 * r['success']:.1f} % "
             f"[{100 * r['success_lo']:.1f}, {100 * r['success_hi']:.1f}] | "
             f"{100 * r['fall_rate']:.1f} % | {100 * r['limit_rate']:.1f} % | {settle} | "
-            f"{r['mean_return']:.1f} | "
+            f"{final} | {r['mean_return']:.1f} | "
             f"{r['effort']:.1f} | {r['chatter']:.4f} | {r['peak_tau']:.2f} |"
         )
     return head + "\n".join(lines) + "\n"
@@ -461,6 +471,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                             "terminated": bool(ep.ended[i]),
                             "reason": ep.reason[i],
                             "settle_s": ep.settle_s[i],
+                            "final_tilt_deg": ep.final_tilt_deg[i],
                             "return": ep.ret[i],
                             "effort": ep.effort[i],
                             "chatter": ep.chatter[i],
