@@ -35,6 +35,7 @@ import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -243,6 +244,58 @@ def bench_sb3(n: int, threads: int):
     return lambda: env.step(a)
 
 
+#: Episodes that run to the time limit, a balancing policy's regime: exact upright starts
+#: (no tilt, spread or rate) held there by the hover action. ``actions_for``'s small
+#: actions from the default starts end about 7 % of the episodes at every step (about 14
+#: steps each), where SB3's same-step autoreset does the most work.
+LONG_EPISODES: dict[str, Any] = {
+    "start": dict.fromkeys(
+        (
+            "max_tilt_deg",
+            "rho_spread",
+            "s_spread",
+            "rho_dot_max",
+            "omega_l_max",
+            "omega_pl_max",
+            "s_dot_max",
+        ),
+        0.0,
+    )
+}
+
+
+def hover_actions(n: int) -> np.ndarray:
+    """The action of ``f_L = m g`` (``m = 6 m_p + m_L``, Section 3.2.2), no torque or mass
+    force: the upright equilibrium's, in the action box."""
+    import rmp_gym
+
+    cfg = rmp_gym.default_config()
+    p, (lo, hi) = cfg["params"], cfg["action"]["f_l"]
+    a = np.zeros((n, 7), dtype=np.float32)
+    a[:, 0] = 2 * ((6 * p["m_p"] + p["m_l"]) * p["g"] - lo) / (hi - lo) - 1
+    return a
+
+
+def bench_vector_long(n: int, threads: int):
+    """:func:`bench_vector` on :data:`LONG_EPISODES`."""
+    from rmp_gym import RMPBalanceVectorEnv
+
+    env = RMPBalanceVectorEnv(num_envs=n, threads=threads, **LONG_EPISODES)
+    env.reset(seed=0)
+    a = hover_actions(n)
+    return lambda: env.step(a)
+
+
+def bench_sb3_long(n: int, threads: int):
+    """:func:`bench_sb3` on :data:`LONG_EPISODES`."""
+    from rmp_gym.sb3 import RMPVecEnv
+
+    env = RMPVecEnv(num_envs=n, seed=0, threads=threads, **LONG_EPISODES)
+    env.reset()
+    a = hover_actions(n)
+    return lambda: env.step(a)
+
+
 def single_env_stepper(env, action) -> Callable[[], None]:
     """One ``step`` of a single Gymnasium env, resetting it when an episode ends."""
 
@@ -369,6 +422,8 @@ CORE = "Rust batch (bindings)"
 VECTOR = "RMPBalanceVectorEnv"
 SB3 = "RMPVecEnv (SB3)"
 VECTOR_SAME = "RMPBalanceVectorEnv (same_step)"
+VECTOR_LONG = "RMPBalanceVectorEnv, long episodes"
+SB3_LONG = "RMPVecEnv (SB3), long episodes"
 
 
 def lookup(results: Results, name: str, threads: int, n: int) -> float | None:
@@ -487,11 +542,13 @@ def target_rows(
             add(target, how + paired, ratio >= 0.9)
         else:
             add(target, None, False)
-    for threads, other in ((1, VECTOR), (2, VECTOR), (1, VECTOR_SAME), (2, VECTOR_SAME)):
-        target = f"{SB3} step within 10 % of the {other} step ({threads} thr, N = {n})"
+    sb3_vs = [(t, SB3, o) for o in (VECTOR, VECTOR_SAME) for t in (1, 2)]
+    sb3_vs += [(t, SB3_LONG, VECTOR_LONG) for t in (1, 2)]
+    for threads, sb3, other in sb3_vs:
+        target = f"{sb3} step within 10 % of the {other} step ({threads} thr, N = {n})"
         ratio = (sb3_pairs or {}).get((threads, n, other))
         if ratio is None:
-            v, c = lookup(results, SB3, threads, n), lookup(results, other, threads, n)
+            v, c = lookup(results, sb3, threads, n), lookup(results, other, threads, n)
             ratio = v and c and v / c
         if ratio:
             gap = 100 * (1 - ratio)
@@ -531,6 +588,8 @@ def sb3_only(args: argparse.Namespace) -> None:
         VECTOR: bench_vector,
         VECTOR_SAME: bench_vector_same_step,
         SB3: bench_sb3,
+        VECTOR_LONG: bench_vector_long,
+        SB3_LONG: bench_sb3_long,
     }
     results: Results = []
     pairs: dict[tuple[int, int], float] = {}
@@ -542,10 +601,11 @@ def sb3_only(args: argparse.Namespace) -> None:
             for name, rates in raw.items():
                 results.append((name, threads, n, stats(rates)))
             pairs[(threads, n)] = paired_ratio(raw[VECTOR], raw[CORE])
-            for other in (VECTOR, VECTOR_SAME):
-                sb3_pairs[(threads, n, other)] = paired_ratio(raw[SB3], raw[other])
+            for sb3, other in ((SB3, VECTOR), (SB3, VECTOR_SAME), (SB3_LONG, VECTOR_LONG)):
+                sb3_pairs[(threads, n, other)] = paired_ratio(raw[sb3], raw[other])
             line = ", ".join(
-                f"{other}: {sb3_pairs[(threads, n, other)]:.3f}" for other in (VECTOR, VECTOR_SAME)
+                f"{other}: {sb3_pairs[(threads, n, other)]:.3f}"
+                for other in (VECTOR, VECTOR_SAME, VECTOR_LONG)
             )
             print(f"threads={threads} N={n}: SB3 / {line}", flush=True)
     lines = [
@@ -559,7 +619,8 @@ def sb3_only(args: argparse.Namespace) -> None:
         lines.append(f"| {name} | {threads} | {n} | {med:,.0f} | {lo:,.0f} | {hi:,.0f} |")
     lines += ["", "| SB3 / other (paired) | threads | N | ratio |", "|---|---|---|---|"]
     for (threads, n, other), r in sorted(sb3_pairs.items()):
-        lines.append(f"| {SB3} / {other} | {threads} | {n} | {r:.3f} |")
+        sb3 = SB3_LONG if other == VECTOR_LONG else SB3
+        lines.append(f"| {sb3} / {other} | {threads} | {n} | {r:.3f} |")
     lines += ["", *target_lines(results, pairs, sb3_pairs)]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

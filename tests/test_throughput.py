@@ -49,9 +49,9 @@ def _results(core1: float, core2: float, vector1: float) -> tp.Results:
 def test_targets_met_missed_and_missing():
     rows = {t: (m, ok) for t, m, ok in tp.target_rows(_results(2.5e6, 3.0e6, 2.4e6))}
     met = [ok for _, ok in rows.values()]
-    assert len(rows) == 13
-    # The four SB3-path rows have no RMPVecEnv figures here: n/a.
-    sb3 = ["n/a"] * 4
+    assert len(rows) == 15
+    # The six SB3-path rows have no RMPVecEnv figures here: n/a.
+    sb3 = ["n/a"] * 6
     assert met == ["yes", "no", "yes", "no", *sb3, "yes", "n/a", "no", "by test", "by test"]
     assert rows[next(t for t in rows if "numpy" in t)][0] == "20.0×"
     assert rows[next(t for t in rows if "MuJoCo" in t)][0] == "n/a"
