@@ -79,15 +79,10 @@ def test_resume_restores_the_experiment_and_retrains_nothing(swept: tuple[Path, 
     assert "resuming the Tune experiment" in out
     assert "2 trials, 0 failed" in out
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
-    # Without --resume the experiment is not silently started again.
-    r = subprocess.run(
-        [sys.executable, "-m", "training.sweep", *_argv(runs)],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        timeout=TIMEOUT_S,
-    )
-    assert r.returncode != 0 and "--resume" in r.stderr
+    # Without --resume the experiment is not silently started again (refused before Ray
+    # starts: in this process).
+    with pytest.raises(SystemExit, match="--resume"):
+        sweep.sweep(sweep.parser().parse_args(_argv(runs)))
 
 
 def test_a_finished_run_dir_is_skipped_and_another_config_refused(

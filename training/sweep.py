@@ -144,7 +144,8 @@ def execute(spec: dict[str, Any], report: Report) -> dict[str, Any]:
 
     if finished(run_dir):
         done = yaml.safe_load((run_dir / "config.yml").read_text())
-        if done.get("config") != cfg:
+        same = (done.get("config"), done.get("env_id"), done.get("seed"))
+        if same != (cfg, args.env, args.seed):
             raise RuntimeError(
                 f"{run_dir} holds a finished run of another config than this trial's; "
                 "move it away or choose another --runs (it is not overwritten)"
