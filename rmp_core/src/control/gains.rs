@@ -178,4 +178,32 @@ impl Targets {
         }
         Ok(())
     }
+
+    /// The checks that need no parameters: `ρ_e` and `s_e` finite, `E2` an upright
+    /// rotation. [`Targets::validate`] adds the limits of the parameters; targets held
+    /// apart from their parameters (the bindings' `Targets`) are checked with this, and
+    /// against the parameters where they meet them.
+    ///
+    /// # Example
+    /// ```
+    /// let mut t = rmp_core::Targets::default();
+    /// t.rho_e = 10.0; // beyond the paper's leg, but no parameters to say so here
+    /// assert!(t.validate_alone().is_ok());
+    /// assert!(t.validate(&rmp_core::Params::default()).is_err());
+    /// t.s_e.x = f64::NAN;
+    /// assert!(t.validate_alone().unwrap_err().to_string().contains("targets.s_e"));
+    /// ```
+    pub fn validate_alone(&self) -> Result<()> {
+        error::finite("targets.rho_e", [self.rho_e])?;
+        error::finite("targets.s_e", self.s_e.iter().copied())?;
+        // `validate` against limits that every finite value meets: its `E2` checks.
+        let unlimited = crate::Params {
+            rho_min: f64::MIN,
+            rho_max: f64::MAX,
+            s_min: f64::MIN,
+            s_max: f64::MAX,
+            ..Default::default()
+        };
+        self.validate(&unlimited)
+    }
 }
