@@ -3,7 +3,6 @@ registration, its spaces, and its configuration keywords."""
 
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
 
@@ -212,8 +211,8 @@ def test_models_construct_and_step(model: str) -> None:
 
 
 def test_config_floats_cross_exactly() -> None:
-    """Configurations cross to the core as JSON: every float comes back bit for bit
-    (serde_json's default parser is off by an ulp for some 9% of random floats)."""
+    """Configurations cross to the core as typed objects read straight from Python
+    floats: every float comes back bit for bit."""
     rng = np.random.default_rng(0)
     for v in rng.uniform(0.5, 5.0, 300).tolist():
         assert rmp_gym.make_params(m_l=v)["m_l"] == v
@@ -221,4 +220,4 @@ def test_config_floats_cross_exactly() -> None:
     cfg = gym.make(ENV_ID, obs_noise_std=odd, params={"m_p": 1 / 3}).unwrapped.config
     assert cfg["obs_noise_std"] == odd and cfg["params"]["m_p"] == 1 / 3
     venv = RMPBalanceVectorEnv(2, obs_noise_std=odd)
-    assert json.loads(venv._core.config_json)["obs_noise_std"] == odd
+    assert venv._core.config.obs_noise_std == odd

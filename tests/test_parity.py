@@ -6,7 +6,6 @@ into the action box."""
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 import gymnasium as gym
@@ -117,7 +116,7 @@ def test_episode_params_under_domain_randomisation() -> None:
     venv = RMPBalanceVectorEnv(4, randomization={"mass_frac": 0.3, "inertia_frac": 0.3})
     cfg = venv.config
     venv.reset(seed=5)
-    params = [json.loads(venv._core.episode_params_json(i)) for i in range(4)]
+    params = [venv._core.episode_params(i).to_dict() for i in range(4)]
     assert params[0]["m_l"] != cfg["params"]["m_l"]
     rng = np.random.default_rng(2)
     for _ in range(10):

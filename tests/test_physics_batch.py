@@ -4,11 +4,10 @@ The equilibrium classification and Proposition 2's rates, against the linearisat
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import pytest
 
+import rmp_gym
 from rmp_gym import RMPBalanceVectorEnv, physics
 
 N = 12
@@ -124,7 +123,7 @@ def test_proposition2_rates(rho_e: float) -> None:
     eq. 8), and the eigenvalues ``±√(…)`` of the leg block ``(Θ_L, δΩ_L)`` of the
     linearisation at the inverted equilibrium (central differences of the dynamics)."""
     rates = physics.proposition2_rates(rho_e)
-    p = json.loads(physics._rmp_gym.defaults_json()[0])
+    p = rmp_gym.Params().to_dict()
     m = p["m_l"] + 6 * p["m_p"]
     j = np.diag(np.asarray(p["j_l0"], dtype=float).reshape(3, 3))[:2] + m * rho_e**2
     np.testing.assert_allclose(rates, m * p["g"] * rho_e / j, rtol=1e-14)

@@ -1,15 +1,15 @@
-//! Conversions between core types and flat arrays / JSON strings.
+//! Conversions between core types and flat arrays, and of the names of models and
+//! integrators.
 //!
 //! A state crosses as 32 float64 values: `ρ, ρ̇, R_L (9, row-major), Ω_L (3),
 //! R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`. Parameters, gains, targets and
-//! configurations cross as JSON (serde), so that the Rust structs stay the one source
-//! of truth and unknown keys are rejected by name.
+//! configurations cross as typed objects or dicts (`crate::config`).
 
 use crate::errors::invalid;
 use nalgebra::{Matrix3, Vector3};
 use numpy::{Element, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::PyResult;
-use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
+use rmp_core::{Integrator, Model, RmpError, State};
 use serde::de::DeserializeOwned;
 
 /// Length of the flat state vector.
@@ -74,32 +74,6 @@ fn parse<T: DeserializeOwned>(field: &str, json: &str) -> Result<T, RmpError> {
     rmp_core::error::from_json(field, json)
 }
 
-/// Parse and validate parameters (`None`: the paper's).
-pub fn params(json: Option<&str>) -> Result<Params, RmpError> {
-    let p: Params = json.map(|j| parse("params", j)).transpose()?.unwrap_or_default();
-    p.validate()?;
-    Ok(p)
-}
-
-/// Parse and validate gains (`None`: the paper's).
-pub fn gains(json: Option<&str>) -> Result<Gains, RmpError> {
-    let g: Gains = json.map(|j| parse("gains", j)).transpose()?.unwrap_or_default();
-    g.validate()?;
-    Ok(g)
-}
-
-/// Parse and validate targets against `p` (`None`: the paper's).
-pub fn targets(json: Option<&str>, p: &Params) -> Result<Targets, RmpError> {
-    let t: Targets = json.map(|j| parse("targets", j)).transpose()?.unwrap_or_default();
-    t.validate(p)?;
-    Ok(t)
-}
-
-/// Parse and validate an env configuration (`None`: the default task).
-pub fn config(json: Option<&str>) -> Result<EnvConfig, RmpError> {
-    json.map(EnvConfig::from_json).transpose().map(Option::unwrap_or_default)
-}
-
 /// Parse a model name.
 pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
     name.map(|n| parse("model", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
@@ -108,9 +82,4 @@ pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
 /// Parse an integrator name.
 pub fn integrator(name: Option<&str>) -> Result<Integrator, RmpError> {
     name.map(|n| parse("integrator", &format!("\"{n}\""))).transpose().map(Option::unwrap_or_default)
-}
-
-/// Serialise any core struct as JSON.
-pub fn to_json<T: serde::Serialize>(v: &T) -> String {
-    serde_json::to_string(v).expect("core structs serialise")
 }

@@ -1,5 +1,6 @@
 //! `BatchEnv`: the core's batched environment, arrays in and fresh arrays out.
 
+use crate::config::{self, PyEnvConfig, PyParams};
 use crate::convert;
 use crate::errors::{guard, invalid};
 use crate::outputs::{ResetResult, StepResult, reset_result, step_result};
@@ -25,19 +26,19 @@ pub struct PyBatchEnv {
 
 #[pymethods]
 impl PyBatchEnv {
-    /// Create `num_envs` envs from a JSON configuration (`None`: the default task);
-    /// env `i` is seeded with `seed + i` and reset.
+    /// Create `num_envs` envs from a configuration (an `EnvConfig` or a dict; `None`:
+    /// the default task); env `i` is seeded with `seed + i` and reset.
     #[new]
-    #[pyo3(signature = (config_json=None, num_envs=1, seed=0, autoreset_mode="next_step", threads=1))]
+    #[pyo3(signature = (config=None, num_envs=1, seed=0, autoreset_mode="next_step", threads=1))]
     fn new(
-        config_json: Option<&str>,
+        config: Option<&Bound<'_, PyAny>>,
         num_envs: usize,
         seed: u64,
         autoreset_mode: &str,
         threads: usize,
     ) -> PyResult<Self> {
         let mode = parse_mode(autoreset_mode)?;
-        let config = guard(|| convert::config(config_json))?;
+        let config = config::arg::<PyEnvConfig>(config)?;
         let inner = guard(|| BatchEnv::new(config, num_envs, seed, mode, threads))?;
         Ok(Self { inner })
     }
@@ -48,16 +49,16 @@ impl PyBatchEnv {
         self.inner.num_envs()
     }
 
-    /// The validated configuration, as JSON.
+    /// The validated configuration.
     #[getter]
-    fn config_json(&self) -> String {
-        self.inner.config().to_json()
+    fn config(&self) -> PyEnvConfig {
+        PyEnvConfig { inner: *self.inner.config() }
     }
 
-    /// Replace the configuration (JSON, validated first: an error changes nothing);
-    /// running episodes continue under it, so callers reset next.
-    fn set_config(&mut self, config_json: &str) -> PyResult<()> {
-        let config = guard(|| convert::config(Some(config_json)))?;
+    /// Replace the configuration (an `EnvConfig` or a dict, validated first: an error
+    /// changes nothing); running episodes continue under it, so callers reset next.
+    fn set_config(&mut self, config: &Bound<'_, PyAny>) -> PyResult<()> {
+        let config = config::arg::<PyEnvConfig>(Some(config))?;
         guard(|| self.inner.set_config(config))
     }
 
@@ -163,15 +164,16 @@ impl PyBatchEnv {
         PyArray1::from_vec(py, (0..self.inner.num_envs()).map(|i| self.inner.episode_steps(i)).collect())
     }
 
-    /// The physical parameters of env `index`'s current episode, as JSON.
-    fn episode_params_json(&self, index: usize) -> PyResult<String> {
+    /// The physical parameters of env `index`'s current episode.
+    fn episode_params(&self, index: usize) -> PyResult<PyParams> {
         if index >= self.inner.num_envs() {
             return Err(invalid("index", format!("{index} out of range")));
         }
-        Ok(convert::to_json(&self.inner.episode_params(index)))
+        Ok(PyParams { inner: self.inner.episode_params(index) })
     }
 
-    /// The whole batch (configuration, states, generators, counters) as JSON.
+    /// The whole batch (configuration, states, generators, counters) as JSON (what
+    /// pickling an env keeps).
     fn snapshot(&self) -> String {
         self.inner.snapshot()
     }

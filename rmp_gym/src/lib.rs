@@ -1,13 +1,16 @@
 //! Python bindings of `rmp_core` (module `rmp_gym._rmp_gym`): arrays in, arrays out,
+//! configurations as typed objects (`config`) read straight from Python (`pyserde`),
 //! errors mapped in one place (`errors`). No physics lives here.
 
 use pyo3::prelude::*;
 
+mod config;
 mod convert;
 mod env;
 mod errors;
 mod outputs;
 mod physics;
+mod pyserde;
 
 /// The compiled core of `rmp_gym`.
 #[pymodule]
@@ -17,6 +20,10 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // rust-numpy, which panics ("Failed to access NumPy array API capsule").
     m.py().import("numpy")?;
     let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
+    m.add_class::<config::PyParams>()?;
+    m.add_class::<config::PyGains>()?;
+    m.add_class::<config::PyTargets>()?;
+    m.add_class::<config::PyEnvConfig>()?;
     m.add_class::<env::PyBatchEnv>()?;
     m.add_class::<physics::Theorem1Expert>()?;
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
@@ -26,12 +33,6 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(physics::defaults_json, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::preset_json, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::validate_params, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::validate_gains, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::validate_targets, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(physics::validate_state, m)?)?;
     m.add_function(wrap_pyfunction!(physics::observation_bounds, m)?)?;
     m.add_function(wrap_pyfunction!(physics::paper_initial_state, m)?)?;

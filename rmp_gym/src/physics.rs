@@ -1,6 +1,7 @@
 //! The single-state model for control research: one-line wrappers of `rmp_core`
 //! functions on flat arrays (state: 32 × f64, input: `[f_L, τ_L1..3, u_s1..3]`).
 
+use crate::config::{self, PyEnvConfig, PyGains, PyParams, PyTargets};
 use crate::convert::{self, STATE_LEN, state_to_vec, vec_to_state};
 use crate::errors::{guard, invalid, signal_check};
 use numpy::ndarray::Array2;
@@ -50,76 +51,39 @@ fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
     Ok(Input::from_array(&a))
 }
 
+/// Targets (typed or a dict) checked against the limits of `p`.
+fn targets_for(targets: Option<&Bound<'_, PyAny>>, p: &rmp_core::Params) -> PyResult<rmp_core::Targets> {
+    let t = config::arg::<PyTargets>(targets)?;
+    guard(|| t.validate(p))?;
+    Ok(t)
+}
+
 fn arr<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v)
 }
 
-/// The paper's parameters, gains, targets and the default task, as JSON.
-#[pyfunction]
-pub fn defaults_json() -> (String, String, String, String) {
-    (
-        convert::to_json(&rmp_core::Params::default()),
-        convert::to_json(&rmp_core::Gains::default()),
-        convert::to_json(&rmp_core::Targets::default()),
-        rmp_core::env::EnvConfig::default().to_json(),
-    )
-}
-
-/// The configuration of a named task (`"balance"`, `"swing_up"`) as JSON.
-#[pyfunction]
-pub fn preset_json(name: &str) -> PyResult<String> {
-    Ok(guard(|| rmp_core::env::EnvConfig::preset(name))?.to_json())
-}
-
-/// Validate parameters given as JSON (missing keys take the paper's values); return
-/// the complete, validated set as JSON.
-#[pyfunction]
-#[pyo3(signature = (params_json=None))]
-pub fn validate_params(params_json: Option<&str>) -> PyResult<String> {
-    Ok(convert::to_json(&guard(|| convert::params(params_json))?))
-}
-
-/// Validate gains given as JSON; return the complete set as JSON.
-#[pyfunction]
-#[pyo3(signature = (gains_json=None))]
-pub fn validate_gains(gains_json: Option<&str>) -> PyResult<String> {
-    Ok(convert::to_json(&guard(|| convert::gains(gains_json))?))
-}
-
-/// Validate targets given as JSON (against `params_json`); return them as JSON.
-#[pyfunction]
-#[pyo3(signature = (targets_json=None, params_json=None))]
-pub fn validate_targets(targets_json: Option<&str>, params_json: Option<&str>) -> PyResult<String> {
-    let p = guard(|| convert::params(params_json))?;
-    Ok(convert::to_json(&guard(|| convert::targets(targets_json, &p))?))
-}
-
-/// Validate an env configuration given as JSON; return the complete one as JSON.
-#[pyfunction]
-#[pyo3(signature = (config_json=None))]
-pub fn validate_config(config_json: Option<&str>) -> PyResult<String> {
-    Ok(guard(|| convert::config(config_json))?.to_json())
-}
-
-/// Validate a state against the limits of `params_json` and the joints of `model`
+/// Validate a state against the limits of `params` and the joints of `model`
 /// (what an env's `reset(options={"state": ...})` checks).
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None, model=None))]
+#[pyo3(signature = (state, params=None, model=None))]
 pub fn validate_state(
     state: PyReadonlyArray1<'_, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
 ) -> PyResult<()> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     checked_state_for(&state, &p, m).map(|_| ())
 }
 
 /// Lower and upper bounds of the observation box of a configuration.
 #[pyfunction]
-#[pyo3(signature = (config_json=None))]
-pub fn observation_bounds<'py>(py: Python<'py>, config_json: Option<&str>) -> PyResult<Arrays1<'py, f32>> {
-    let c = guard(|| convert::config(config_json))?;
+#[pyo3(signature = (config=None))]
+pub fn observation_bounds<'py>(
+    py: Python<'py>,
+    config: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Arrays1<'py, f32>> {
+    let c = config::arg::<PyEnvConfig>(config)?;
     let (lo, hi) = core_bounds(&c);
     Ok((PyArray1::from_slice(py, &lo), PyArray1::from_slice(py, &hi)))
 }
@@ -133,15 +97,15 @@ pub fn paper_initial_state<'py>(py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
 /// The state derivative (eqs. 1–12): returns `(ẋ, constraint_torque)` with `ẋ` in the
 /// flat layout (`Ṙ = R Ω^×` for the rotations).
 #[pyfunction]
-#[pyo3(signature = (state, input, params_json=None, model=None))]
+#[pyo3(signature = (state, input, params=None, model=None))]
 pub fn derivative<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
     input: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
 ) -> PyResult<Arrays1<'py, f64>> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     let (x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
     let d = guard(|| Ok(core_derivative(&p, m, &x, &u)))?;
@@ -160,14 +124,14 @@ pub fn derivative<'py>(
 
 /// Advance `state` by `substeps` integrator steps of `dt / substeps` under the held `input`.
 #[pyfunction]
-#[pyo3(signature = (state, input, dt, params_json=None, model=None, integrator=None, substeps=1))]
+#[pyo3(signature = (state, input, dt, params=None, model=None, integrator=None, substeps=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn step<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
     input: PyReadonlyArray1<'py, f64>,
     dt: f64,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
     integrator: Option<&str>,
     substeps: u32,
@@ -181,7 +145,7 @@ pub fn step<'py>(
             format!("{substeps} is outside [1, {}]", rmp_core::bounds::MAX_SUBSTEPS),
         ));
     }
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     let integ = guard(|| convert::integrator(integrator))?;
     let (mut x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
@@ -201,14 +165,14 @@ pub fn step<'py>(
 /// Cardan family and allowed rates; the other models' states are returned unchanged),
 /// as the envs do after every control step.
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None, model=None))]
+#[pyo3(signature = (state, params=None, model=None))]
 pub fn project_onto_joint<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     let mut x = state_arg(&state)?;
     if !x.is_finite() {
@@ -220,67 +184,67 @@ pub fn project_onto_joint<'py>(
 
 /// Total energy `E = T + V_grav`.
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None))]
-pub fn energy(state: PyReadonlyArray1<'_, f64>, params_json: Option<&str>) -> PyResult<f64> {
-    let p = guard(|| convert::params(params_json))?;
+#[pyo3(signature = (state, params=None))]
+pub fn energy(state: PyReadonlyArray1<'_, f64>, params: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+    let p = config::arg::<PyParams>(params)?;
     Ok(rmp_core::energy(&p, &checked_state(&state, &p)?))
 }
 
 /// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`.
 #[pyfunction]
-#[pyo3(signature = (state, input, params_json=None, model=None))]
+#[pyo3(signature = (state, input, params=None, model=None))]
 pub fn power(
     state: PyReadonlyArray1<'_, f64>,
     input: PyReadonlyArray1<'_, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
 ) -> PyResult<f64> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     Ok(rmp_core::power(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?))
 }
 
 /// Theorem 1's `V = V_L + V_P` (eqs. 32, 34).
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None, gains_json=None, targets_json=None))]
+#[pyo3(signature = (state, params=None, gains=None, targets=None))]
 pub fn lyapunov(
     state: PyReadonlyArray1<'_, f64>,
-    params_json: Option<&str>,
-    gains_json: Option<&str>,
-    targets_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
+    gains: Option<&Bound<'_, PyAny>>,
+    targets: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<f64> {
-    let p = guard(|| convert::params(params_json))?;
-    let g = guard(|| convert::gains(gains_json))?;
-    let t = guard(|| convert::targets(targets_json, &p))?;
+    let p = config::arg::<PyParams>(params)?;
+    let g = config::arg::<PyGains>(gains)?;
+    let t = targets_for(targets, &p)?;
     Ok(rmp_core::lyapunov(&p, &g, &t, &checked_state(&state, &p)?))
 }
 
 /// Eq. (39): the closed-loop rate of `V`.
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None, gains_json=None))]
+#[pyo3(signature = (state, params=None, gains=None))]
 pub fn lyapunov_rate(
     state: PyReadonlyArray1<'_, f64>,
-    params_json: Option<&str>,
-    gains_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
+    gains: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<f64> {
-    let p = guard(|| convert::params(params_json))?;
-    let g = guard(|| convert::gains(gains_json))?;
+    let p = config::arg::<PyParams>(params)?;
+    let g = config::arg::<PyGains>(gains)?;
     Ok(rmp_core::lyapunov_rate(&p, &g, &checked_state(&state, &p)?))
 }
 
 /// Theorem 1's law (eqs. 28–30): `(f_L, τ_L, u_s)`.
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None, gains_json=None, targets_json=None))]
+#[pyo3(signature = (state, params=None, gains=None, targets=None))]
 pub fn theorem1<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
-    gains_json: Option<&str>,
-    targets_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
+    gains: Option<&Bound<'_, PyAny>>,
+    targets: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Inputs<'py>> {
-    let p = guard(|| convert::params(params_json))?;
-    let g = guard(|| convert::gains(gains_json))?;
-    let t = guard(|| convert::targets(targets_json, &p))?;
+    let p = config::arg::<PyParams>(params)?;
+    let g = config::arg::<PyGains>(gains)?;
+    let t = targets_for(targets, &p)?;
     let u = rmp_core::theorem1(&p, &g, &t, &checked_state(&state, &p)?);
     Ok((u.f_l, arr(py, u.tau_l.as_slice()), arr(py, u.u_s.as_slice())))
 }
@@ -298,15 +262,15 @@ pub fn tilt_deg(state: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
 
 /// The linearisation `(A, B)` at `(state, input)` in local coordinates (20 × 20, 20 × 7).
 #[pyfunction]
-#[pyo3(signature = (state, input, params_json=None, model=None))]
+#[pyo3(signature = (state, input, params=None, model=None))]
 pub fn jacobian<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
     input: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
 ) -> PyResult<Arrays2<'py, f64>> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     let (a, b) = analysis::jacobian(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?);
     let to2 = |mat: &nalgebra::DMatrix<f64>| {
@@ -319,23 +283,23 @@ pub fn jacobian<'py>(
 /// `record_every` seconds: a dict of `t`, `states` (T × 32), `inputs` (T × 7),
 /// `lyapunov`, `energy`.
 #[pyfunction]
-#[pyo3(signature = (state=None, params_json=None, gains_json=None, targets_json=None, duration=120.0, h=1e-3, record_every=0.01, model=None, integrator=None))]
+#[pyo3(signature = (state=None, params=None, gains=None, targets=None, duration=120.0, h=1e-3, record_every=0.01, model=None, integrator=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn closed_loop<'py>(
     py: Python<'py>,
     state: Option<PyReadonlyArray1<'py, f64>>,
-    params_json: Option<&str>,
-    gains_json: Option<&str>,
-    targets_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
+    gains: Option<&Bound<'_, PyAny>>,
+    targets: Option<&Bound<'_, PyAny>>,
     duration: f64,
     h: f64,
     record_every: f64,
     model: Option<&str>,
     integrator: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let p = guard(|| convert::params(params_json))?;
-    let g = guard(|| convert::gains(gains_json))?;
-    let t = guard(|| convert::targets(targets_json, &p))?;
+    let p = config::arg::<PyParams>(params)?;
+    let g = config::arg::<PyGains>(gains)?;
+    let t = targets_for(targets, &p)?;
     let m = guard(|| convert::model(model))?;
     let x0 = match state {
         Some(s) => checked_state_for(&s, &p, m)?,
@@ -382,13 +346,13 @@ pub fn closed_loop<'py>(
 /// The physical inputs `[f_L, τ_L, u_s]` (`N × 7` float64) that actions (`N × 7`
 /// float32, clipped to the box) command under a configuration's actuator limits.
 #[pyfunction]
-#[pyo3(signature = (actions, config_json=None))]
+#[pyo3(signature = (actions, config=None))]
 pub fn actions_to_inputs<'py>(
     py: Python<'py>,
     actions: PyReadonlyArray2<'py, f32>,
-    config_json: Option<&str>,
+    config: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let c = guard(|| convert::config(config_json))?;
+    let c = config::arg::<PyEnvConfig>(config)?;
     let shape = actions.shape();
     if shape.len() != 2 || shape[1] != ACT_DIM {
         return Err(invalid("actions", format!("expected shape (N, {ACT_DIM}), got {shape:?}")));
@@ -408,7 +372,7 @@ pub fn actions_to_inputs<'py>(
     Ok(Array2::from_shape_vec((shape[0], ACT_DIM), out).expect("shape").into_pyarray(py))
 }
 
-/// Theorem 1 as a batch expert with its configuration and gains parsed and validated
+/// Theorem 1 as a batch expert with its configuration and gains validated
 /// once (see `rmp_gym.experts.Theorem1Policy`).
 #[pyclass(name = "Theorem1Expert", module = "rmp_gym._rmp_gym", frozen)]
 pub struct Theorem1Expert {
@@ -418,14 +382,15 @@ pub struct Theorem1Expert {
 
 #[pymethods]
 impl Theorem1Expert {
-    /// Parse and validate the configuration and gains (`None`: the configuration's gains).
+    /// The configuration and gains, typed or dicts, validated once (`None`: the default
+    /// task; the configuration's gains).
     #[new]
-    #[pyo3(signature = (config_json=None, gains_json=None))]
-    fn new(config_json: Option<&str>, gains_json: Option<&str>) -> PyResult<Self> {
-        let config = guard(|| convert::config(config_json))?;
-        let gains = match gains_json {
-            Some(_) => guard(|| convert::gains(gains_json))?,
-            None => config.gains,
+    #[pyo3(signature = (config=None, gains=None))]
+    fn new(config: Option<&Bound<'_, PyAny>>, gains: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let config = config::arg::<PyEnvConfig>(config)?;
+        let gains = match gains {
+            Some(g) if !g.is_none() => config::arg::<PyGains>(Some(g))?,
+            _ => config.gains,
         };
         Ok(Self { config, gains })
     }
@@ -460,26 +425,26 @@ impl Theorem1Expert {
 
 /// The RMP's centre of mass `b = ρ R_L e3` in {I}, relative to the CoP (eq. 3).
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None))]
+#[pyo3(signature = (state, params=None))]
 pub fn com<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     Ok(arr(py, rmp_core::model::com(&checked_state(&state, &p)?).as_slice()))
 }
 
 /// The whole RMP's centroidal (CCRB) inertia about its CoM in {I}, 3 × 3:
 /// `R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ`.
 #[pyfunction]
-#[pyo3(signature = (state, params_json=None))]
+#[pyo3(signature = (state, params=None))]
 pub fn centroidal_inertia<'py>(
     py: Python<'py>,
     state: PyReadonlyArray1<'py, f64>,
-    params_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = guard(|| convert::params(params_json))?;
+    let p = config::arg::<PyParams>(params)?;
     let i_c = rmp_core::model::centroidal_inertia(&p, &checked_state(&state, &p)?);
     Ok(Array2::from_shape_fn((3, 3), |(i, j)| i_c[(i, j)]).into_pyarray(py))
 }
@@ -488,16 +453,16 @@ pub fn centroidal_inertia<'py>(
 /// `"energy"`, `"lyapunov"`, `"lyapunov_rate"`, `"tilt_deg"` (k = 1), `"com"` (3),
 /// `"theorem1"` (7: `f_L, τ_L, u_s`), `"equilibrium"` (1: the index in
 /// [`EQUILIBRIA`]). Every row is checked as the single-state function checks its state
-/// (`ValueError` naming `state[i]`); the parameters are parsed once.
+/// (`ValueError` naming `state[i]`); the parameters are read once.
 #[pyfunction]
-#[pyo3(signature = (quantity, states, params_json=None, gains_json=None, targets_json=None, tol=1e-9))]
+#[pyo3(signature = (quantity, states, params=None, gains=None, targets=None, tol=1e-9))]
 pub fn batch_quantity<'py>(
     py: Python<'py>,
     quantity: &str,
     states: PyReadonlyArray2<'py, f64>,
-    params_json: Option<&str>,
-    gains_json: Option<&str>,
-    targets_json: Option<&str>,
+    params: Option<&Bound<'_, PyAny>>,
+    gains: Option<&Bound<'_, PyAny>>,
+    targets: Option<&Bound<'_, PyAny>>,
     tol: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let shape = states.shape();
@@ -508,9 +473,9 @@ pub fn batch_quantity<'py>(
     if n > rmp_core::bounds::MAX_ENVS {
         return Err(invalid("state", format!("{n} states exceed {}", rmp_core::bounds::MAX_ENVS)));
     }
-    let p = guard(|| convert::params(params_json))?;
-    let g = guard(|| convert::gains(gains_json))?;
-    let t = guard(|| convert::targets(targets_json, &p))?;
+    let p = config::arg::<PyParams>(params)?;
+    let g = config::arg::<PyGains>(gains)?;
+    let t = targets_for(targets, &p)?;
     if !(tol.is_finite() && tol >= 0.0) {
         return Err(invalid("tol", format!("must be finite and ≥ 0, got {tol}")));
     }
@@ -568,9 +533,9 @@ pub fn equilibrium_names() -> Vec<&'static str> {
 
 /// Proposition 2's `m g ρ_e / J_L,ii(ρ_e)`, i = 1, 2 (eqs. 22, 23).
 #[pyfunction]
-#[pyo3(signature = (rho_e, params_json=None))]
-pub fn proposition2_rates(rho_e: f64, params_json: Option<&str>) -> PyResult<(f64, f64)> {
-    let p = guard(|| convert::params(params_json))?;
+#[pyo3(signature = (rho_e, params=None))]
+pub fn proposition2_rates(rho_e: f64, params: Option<&Bound<'_, PyAny>>) -> PyResult<(f64, f64)> {
+    let p = config::arg::<PyParams>(params)?;
     if !(rho_e.is_finite() && rho_e > 0.0) {
         return Err(invalid("rho_e", format!("must be finite and > 0, got {rho_e}")));
     }

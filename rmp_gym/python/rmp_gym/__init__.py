@@ -6,6 +6,13 @@ Importing the package registers ``RMPBalance-v0`` and ``RMPSwingUp-v0``::
     env = gym.make("rmp_gym:RMPBalance-v0")
     venv = gym.make_vec("rmp_gym:RMPBalance-v0", num_envs=64)
     swing = gym.make("rmp_gym:RMPSwingUp-v0")  # from any attitude, no ground plane
+
+Configurations are typed objects (``Params``, ``Gains``, ``Targets``, ``EnvConfig``,
+validated once) or dicts, wherever one is taken::
+
+    from rmp_gym import EnvConfig, Params, physics
+    physics.energy(physics.paper_initial_state(), params=Params(m_l=0.9))
+    env = gym.make("rmp_gym:RMPBalance-v0", config=EnvConfig(dt=0.01), params={"m_l": 0.9})
 """
 
 from gymnasium.envs.registration import register, registry
@@ -13,6 +20,10 @@ from gymnasium.envs.registration import register, registry
 from rmp_gym import physics
 from rmp_gym._rmp_gym import __version__
 from rmp_gym.config import (
+    EnvConfig,
+    Gains,
+    Params,
+    Targets,
     default_config,
     make_config,
     make_gains,
@@ -27,10 +38,14 @@ from rmp_gym import conditions, policies  # isort: skip  (they use the names abo
 
 __all__ = [
     "TASKS",
+    "EnvConfig",
+    "Gains",
+    "Params",
     "RMPBalanceEnv",
     "RMPBalanceVectorEnv",
     "RMPSwingUpEnv",
     "RMPSwingUpVectorEnv",
+    "Targets",
     "Theorem1Policy",
     "__version__",
     "conditions",
@@ -64,5 +79,5 @@ if SWINGUP_ID not in registry:
         id=SWINGUP_ID,
         entry_point="rmp_gym.envs:RMPSwingUpEnv",
         vector_entry_point="rmp_gym.envs:RMPSwingUpVectorEnv",
-        max_episode_steps=preset_config(TASKS[SWINGUP_ID])["max_episode_steps"],
+        max_episode_steps=EnvConfig.preset(TASKS[SWINGUP_ID]).max_episode_steps,
     )

@@ -2,12 +2,15 @@
 
 Arrays in, fresh arrays out. A state is 32 float64 values: ``ρ, ρ̇, R_L (9, row-major),
 Ω_L (3), R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)``; an input is
-``[f_L, τ_L1..3, u_s1..3]``. Parameters, gains, targets and configurations cross as JSON
-strings (``None``: the defaults). Bad input raises ``ValueError`` naming the field.
+``[f_L, τ_L1..3, u_s1..3]``. Parameters, gains, targets and configurations cross as the
+typed objects :class:`Params`, :class:`Gains`, :class:`Targets`, :class:`EnvConfig`
+(used as they are) or as dicts (read into the same Rust structs, once per call); ``None``:
+the defaults. Bad input raises ``ValueError`` (``TypeError`` for a section that is not a
+dict) naming the field.
 """
 
-from collections.abc import Sequence
-from typing import Any, final
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar, final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,6 +23,10 @@ __all__ = [
     "OBS_DIM",
     "STATE_LEN",
     "BatchEnv",
+    "EnvConfig",
+    "Gains",
+    "Params",
+    "Targets",
     "Theorem1Expert",
     "__version__",
     "actions_to_inputs",
@@ -27,7 +34,6 @@ __all__ = [
     "centroidal_inertia",
     "closed_loop",
     "com",
-    "defaults_json",
     "derivative",
     "energy",
     "equilibrium_names",
@@ -37,17 +43,12 @@ __all__ = [
     "observation_bounds",
     "paper_initial_state",
     "power",
-    "preset_json",
     "project_onto_joint",
     "proposition2_rates",
     "step",
     "theorem1",
     "tilt_deg",
-    "validate_config",
-    "validate_gains",
-    "validate_params",
     "validate_state",
-    "validate_targets",
 ]
 
 OBS_DIM: int
@@ -65,19 +66,89 @@ MAX_SUBSTEPS: int
 __version__: str
 """Version of the compiled crate."""
 
+class _Typed:
+    """What the four configuration classes share (not a runtime class)."""
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as plain Python values (a fresh dict; matrices as lists of rows);
+        ``type(self)(d)`` rebuilds an equal object."""
+
+    def __eq__(self, other: object, /) -> bool: ...
+    def __getattr__(self, name: str, /) -> Any:
+        """A field, as a fresh plain value (``EnvConfig``'s ``params``, ``gains`` and
+        ``targets`` as typed objects)."""
+
+    def __setattr__(self, name: str, value: Any, /) -> None: ...
+    def __delattr__(self, name: str, /) -> None: ...
+    def __dir__(self) -> list[str]: ...
+    def __reduce__(self) -> tuple[type, tuple[dict[str, Any]]]: ...
+    def __copy__(self) -> Any: ...
+    def __deepcopy__(self, memo: Any, /) -> Any: ...
+
+@final
+class Params(_Typed):
+    """Physical parameters (``rmp_core::Params``), validated when made: the paper's with
+    ``values`` (a dict or a ``Params``) and the keyword ``changes`` merged in."""
+
+    def __new__(cls, values: _ParamsLike = None, /, **changes: Any) -> Params: ...
+    def replace(self, values: _ParamsLike = None, /, **changes: Any) -> Params:
+        """A new, validated ``Params`` with ``values`` and ``changes`` merged in."""
+
+@final
+class Gains(_Typed):
+    """Theorem 1 gains (``rmp_core::Gains``), validated when made."""
+
+    def __new__(cls, values: _GainsLike = None, /, **changes: Any) -> Gains: ...
+    def replace(self, values: _GainsLike = None, /, **changes: Any) -> Gains:
+        """A new, validated ``Gains`` with ``values`` and ``changes`` merged in."""
+
+@final
+class Targets(_Typed):
+    """Theorem 1 targets (``rmp_core::Targets``), validated alone when made (finite, an
+    upright ``e2``) and against the parameters' limits where they meet them."""
+
+    def __new__(cls, values: _TargetsLike = None, /, **changes: Any) -> Targets: ...
+    def replace(self, values: _TargetsLike = None, /, **changes: Any) -> Targets:
+        """A new, validated ``Targets`` with ``values`` and ``changes`` merged in."""
+
+    def validate(self, params: _ParamsLike = None) -> None:
+        """Check against the limits of ``params`` (the paper's when ``None``)."""
+
+@final
+class EnvConfig(_Typed):
+    """An env configuration (``rmp_core::env::EnvConfig``), validated when made: the
+    default task with ``values`` and the keyword ``changes`` merged in, nested sections
+    key by key (``EnvConfig(action={"tau_l": [5, 5, 5]})``)."""
+
+    def __new__(cls, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig: ...
+    def replace(self, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig:
+        """A new, validated ``EnvConfig`` with ``values`` and ``changes`` merged in."""
+
+    @staticmethod
+    def preset(name: str, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig:
+        """A named task of the core (``"balance"``, ``"swing_up"``) with ``values`` and
+        ``changes`` merged in."""
+
+_ParamsLike = Params | Mapping[str, Any] | None
+_GainsLike = Gains | Mapping[str, Any] | None
+_TargetsLike = Targets | Mapping[str, Any] | None
+_ConfigLike = EnvConfig | Mapping[str, Any] | None
+
 @final
 class BatchEnv:
     """``N`` RMPs reset and stepped together (``rmp_core::env::BatchEnv``)."""
 
     def __new__(
         cls,
-        config_json: str | None = None,
+        config: _ConfigLike = None,
         num_envs: int = 1,
         seed: int = 0,
         autoreset_mode: str = "next_step",
         threads: int = 1,
     ) -> BatchEnv:
-        """Create ``num_envs`` envs from a JSON configuration; env ``i`` is seeded with
+        """Create ``num_envs`` envs from a configuration; env ``i`` is seeded with
         ``seed + i`` and reset. ``autoreset_mode``: ``"next_step"``, ``"same_step"`` or
         ``"disabled"``."""
 
@@ -86,10 +157,10 @@ class BatchEnv:
         """Number of envs."""
 
     @property
-    def config_json(self) -> str:
-        """The validated configuration, as JSON."""
+    def config(self) -> EnvConfig:
+        """The validated configuration."""
 
-    def set_config(self, config_json: str) -> None:
+    def set_config(self, config: EnvConfig | Mapping[str, Any]) -> None:
         """Replace the configuration (validated first: an error changes nothing);
         running episodes continue under it, so callers reset next."""
     @property
@@ -139,11 +210,12 @@ class BatchEnv:
     def episode_steps(self) -> NDArray[np.uint32]:
         """Control steps taken in each env's current episode."""
 
-    def episode_params_json(self, index: int) -> str:
-        """The physical parameters of env ``index``'s current episode, as JSON."""
+    def episode_params(self, index: int) -> Params:
+        """The physical parameters of env ``index``'s current episode."""
 
     def snapshot(self) -> str:
-        """The whole batch (configuration, states, generators, counters) as JSON."""
+        """The whole batch (configuration, states, generators, counters) as JSON (what
+        pickling an env keeps)."""
 
     @staticmethod
     def from_snapshot(json: str) -> BatchEnv:
@@ -153,31 +225,13 @@ class BatchEnv:
     def reason_names() -> list[str]:
         """Names of the termination reasons, indexed by the codes in ``info["reason"]``."""
 
-def defaults_json() -> tuple[str, str, str, str]:
-    """The paper's parameters, gains, targets and the default task, as JSON."""
-
-def preset_json(name: str) -> str:
-    """The configuration of a named task (``"balance"``, ``"swing_up"``) as JSON."""
-
-def validate_params(params_json: str | None = None) -> str:
-    """Validate parameters (missing keys: the paper's); the complete set as JSON."""
-
-def validate_gains(gains_json: str | None = None) -> str:
-    """Validate Theorem 1 gains; the complete set as JSON."""
-
-def validate_targets(targets_json: str | None = None, params_json: str | None = None) -> str:
-    """Validate targets against ``params_json``; the complete set as JSON."""
-
-def validate_config(config_json: str | None = None) -> str:
-    """Validate an env configuration; the complete one as JSON."""
-
 def validate_state(
-    state: NDArray[np.float64], params_json: str | None = None, model: str | None = None
+    state: NDArray[np.float64], params: _ParamsLike = None, model: str | None = None
 ) -> None:
-    """Validate a flat state against the limits of ``params_json``."""
+    """Validate a flat state against the limits of ``params``."""
 
 def observation_bounds(
-    config_json: str | None = None,
+    config: _ConfigLike = None,
 ) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """Lower and upper bounds of the observation box of a configuration."""
 
@@ -187,7 +241,7 @@ def paper_initial_state() -> NDArray[np.float64]:
 def derivative(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
-    params_json: str | None = None,
+    params: _ParamsLike = None,
     model: str | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The state derivative (eqs. 1–12), flat (``Ṙ = R Ω^×``), and the two-DOF ankle's
@@ -197,7 +251,7 @@ def step(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
     dt: float,
-    params_json: str | None = None,
+    params: _ParamsLike = None,
     model: str | None = None,
     integrator: str | None = None,
     substeps: int = 1,
@@ -206,41 +260,41 @@ def step(
 
 def project_onto_joint(
     state: NDArray[np.float64],
-    params_json: str | None = None,
+    params: _ParamsLike = None,
     model: str | None = None,
 ) -> NDArray[np.float64]:
     """The state put back onto the model's joints (the two-DOF ankle's Cardan family and
     allowed rates), as the envs do after every control step."""
 
-def energy(state: NDArray[np.float64], params_json: str | None = None) -> float:
+def energy(state: NDArray[np.float64], params: _ParamsLike = None) -> float:
     """Total energy ``E = T + V_grav``."""
 
 def power(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
-    params_json: str | None = None,
+    params: _ParamsLike = None,
     model: str | None = None,
 ) -> float:
     """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`` (equals ``dE/dt``)."""
 
 def lyapunov(
     state: NDArray[np.float64],
-    params_json: str | None = None,
-    gains_json: str | None = None,
-    targets_json: str | None = None,
+    params: _ParamsLike = None,
+    gains: _GainsLike = None,
+    targets: _TargetsLike = None,
 ) -> float:
     """Theorem 1's ``V = V_L + V_P`` (eqs. 32, 34)."""
 
 def lyapunov_rate(
-    state: NDArray[np.float64], params_json: str | None = None, gains_json: str | None = None
+    state: NDArray[np.float64], params: _ParamsLike = None, gains: _GainsLike = None
 ) -> float:
     """Eq. (39): the closed-loop rate of ``V``."""
 
 def theorem1(
     state: NDArray[np.float64],
-    params_json: str | None = None,
-    gains_json: str | None = None,
-    targets_json: str | None = None,
+    params: _ParamsLike = None,
+    gains: _GainsLike = None,
+    targets: _TargetsLike = None,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     """Theorem 1's law (eqs. 28–30): ``(f_L, τ_L, u_s)``."""
 
@@ -250,16 +304,16 @@ def tilt_deg(state: NDArray[np.float64]) -> float:
 def jacobian(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
-    params_json: str | None = None,
+    params: _ParamsLike = None,
     model: str | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The linearisation ``(A, B)`` in local coordinates (20 × 20, 20 × 7)."""
 
 def closed_loop(
     state: NDArray[np.float64] | None = None,
-    params_json: str | None = None,
-    gains_json: str | None = None,
-    targets_json: str | None = None,
+    params: _ParamsLike = None,
+    gains: _GainsLike = None,
+    targets: _TargetsLike = None,
     duration: float = 120.0,
     h: float = 1e-3,
     record_every: float = 0.01,
@@ -270,34 +324,32 @@ def closed_loop(
     ``energy``."""
 
 def actions_to_inputs(
-    actions: NDArray[np.float32], config_json: str | None = None
+    actions: NDArray[np.float32], config: _ConfigLike = None
 ) -> NDArray[np.float64]:
     """The physical inputs ``[f_L, τ_L, u_s]`` (``N × 7``) that clipped actions command."""
 
 @final
 class Theorem1Expert:
-    """Theorem 1 on observations, with its configuration and gains parsed once."""
+    """Theorem 1 on observations, with its configuration and gains validated once."""
 
-    def __new__(
-        cls, config_json: str | None = None, gains_json: str | None = None
-    ) -> Theorem1Expert: ...
+    def __new__(cls, config: _ConfigLike = None, gains: _GainsLike = None) -> Theorem1Expert: ...
     def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """Actions (``N × 7``) for observations (``N × 32``), mapped into the action box."""
 
-def com(state: NDArray[np.float64], params_json: str | None = None) -> NDArray[np.float64]:
+def com(state: NDArray[np.float64], params: _ParamsLike = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (3 values)."""
 
 def centroidal_inertia(
-    state: NDArray[np.float64], params_json: str | None = None
+    state: NDArray[np.float64], params: _ParamsLike = None
 ) -> NDArray[np.float64]:
     """The RMP's centroidal inertia about its CoM in {I} (3 × 3)."""
 
 def batch_quantity(
     quantity: str,
     states: NDArray[np.float64],
-    params_json: str | None = None,
-    gains_json: str | None = None,
-    targets_json: str | None = None,
+    params: _ParamsLike = None,
+    gains: _GainsLike = None,
+    targets: _TargetsLike = None,
     tol: float = 1e-9,
 ) -> NDArray[np.float64]:
     """A per-state quantity of ``N × 32`` states, ``N × k``."""
@@ -305,5 +357,5 @@ def batch_quantity(
 def equilibrium_names() -> list[str]:
     """The equilibrium classes, indexed by ``batch_quantity("equilibrium", ...)``'s codes."""
 
-def proposition2_rates(rho_e: float, params_json: str | None = None) -> tuple[float, float]:
+def proposition2_rates(rho_e: float, params: _ParamsLike = None) -> tuple[float, float]:
     """Proposition 2's ``m g ρ_e / J_L,ii(ρ_e)``, i = 1, 2."""

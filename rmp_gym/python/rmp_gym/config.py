@@ -1,10 +1,22 @@
-"""Build `EnvConfig`, `Params`, `Gains` and `Targets` from keyword arguments.
+"""The configuration objects ``Params``, ``Gains``, ``Targets`` and ``EnvConfig``, and
+the dict helpers built on them.
 
-The Rust serde structs are the one source of truth: Python merges keyword arguments
-into their defaults, sends them as JSON, and gets back the complete, validated
-configuration (an unknown key or a bad value raises ``ValueError`` naming the field;
-a section that is not a dict raises ``TypeError`` naming it).
+The four classes are the compiled module's: wrappers of the Rust serde structs (the
+one source of truth), validated once, when made. ``Params(m_l=0.9)`` merges keywords
+(and a dict, ``Params({"m_l": 0.9})``) into the defaults, ``EnvConfig(action={"tau_l":
+[5, 5, 5]})`` merges nested sections key by key; ``replace(**changes)`` gives a new,
+validated object, ``to_dict()`` plain values, and fields read as attributes
+(``p.m_l``, ``config.params`` a ``Params``). They compare by value, pickle, and are
+immutable. A bad value raises ``ValueError`` naming the field (``action.tau_l[0] must
+be positive ...``, ``dt: invalid type: string "0.02", expected f64``); a section that is
+not a dict raises ``TypeError`` naming it. ``Targets`` are checked alone (finite, an
+upright ``e2``) and against the parameters' limits where they meet them.
 
+Every physics function, the expert and the envs take these objects, or dicts (read in
+Rust, once per call): ``physics.energy(x, params=Params(m_l=0.9))`` and
+``physics.energy(x, params={"m_l": 0.9})`` give the same bits.
+
+``make_config``, ``make_params``, ... return the complete configuration as a plain dict.
 Envs report their configuration read-only (:func:`freeze`): editing it would change
 nothing in the env, so it raises ``TypeError``; ``copy.deepcopy`` (or :func:`thaw`) gives
 an editable plain copy, and runtime changes go through the envs' ``set_config``.
@@ -13,15 +25,28 @@ an editable plain copy, and runtime changes go through the envs' ``set_config``.
 from __future__ import annotations
 
 import copy
-import json
 from collections.abc import Mapping
 from typing import Any, NoReturn
 
-import numpy as np
+from rmp_gym._rmp_gym import EnvConfig, Gains, Params, Targets
 
-from rmp_gym import _rmp_gym
-
-_PARAMS, _GAINS, _TARGETS, _CONFIG = (json.loads(s) for s in _rmp_gym.defaults_json())
+__all__ = [
+    "EnvConfig",
+    "FrozenDict",
+    "FrozenList",
+    "Gains",
+    "Params",
+    "Targets",
+    "default_config",
+    "env_config",
+    "freeze",
+    "make_config",
+    "make_gains",
+    "make_params",
+    "make_targets",
+    "preset_config",
+    "thaw",
+]
 
 
 def _read_only(self: Any, *args: Any, **kwargs: Any) -> NoReturn:
@@ -81,104 +106,77 @@ def thaw(value: Any) -> Any:
     return copy.deepcopy(value)
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, Mapping):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    return value
-
-
-def _check_mapping(value: Any, field: str) -> None:
-    if not isinstance(value, Mapping):
-        raise TypeError(f"{field}: expected a dict, got {type(value).__name__} {value!r}")
-
-
 def _merge(base: dict[str, Any], overrides: Any, field: str = "") -> dict[str, Any]:
-    """``base`` with ``overrides`` merged in key by key; a section of ``base`` (a dict)
-    can only be overridden by a dict (``TypeError`` naming it otherwise)."""
-    _check_mapping(overrides, field or "config")
+    """``base`` with ``overrides`` merged in key by key, unvalidated: for scripts that
+    combine dicts of overrides before an env reads them (the typed classes merge and
+    validate themselves). A section of ``base`` (a dict) can only be overridden by a
+    dict (``TypeError`` naming it otherwise)."""
+    if not isinstance(overrides, Mapping):
+        raise TypeError(f"{field or 'config'}: expected a dict, got {type(overrides).__name__}")
     out = thaw(base)
     for key, value in overrides.items():
         path = f"{field}.{key}" if field else str(key)
-        if isinstance(out.get(key), dict):
-            _check_mapping(value, path)
-            out[key] = _merge(out[key], value, path)
-        else:
-            out[key] = _jsonable(value)
+        out[key] = _merge(out[key], value, path) if isinstance(out.get(key), dict) else value
     return out
-
-
-def _check_finite(value: Any, field: str) -> None:
-    """JSON has no NaN or infinity (the core's parser would reject the whole document
-    without naming the field): raise ``ValueError`` naming the first such entry."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            _check_finite(v, f"{field}.{k}" if field else str(k))
-    elif isinstance(value, list):
-        for i, v in enumerate(value):
-            _check_finite(v, f"{field}[{i}]")
-    elif isinstance(value, float) and not np.isfinite(value):
-        raise ValueError(f"{field} must be finite, got {value}")
 
 
 def default_config() -> dict[str, Any]:
     """The default task's configuration (a fresh copy)."""
-    return copy.deepcopy(_CONFIG)
+    return EnvConfig().to_dict()
 
 
 def preset_config(
-    name: str, config: dict[str, Any] | None = None, **overrides: Any
+    name: str, config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
 ) -> dict[str, Any]:
     """The complete, validated configuration of a named task of the core
     (``EnvConfig::preset``: ``"balance"``, RMPBalance-v0's defaults, or ``"swing_up"``,
     RMPSwingUp-v0's), with ``config`` and keyword overrides merged in as by
     :func:`make_config`. ``ValueError`` naming ``preset`` for an unknown name."""
-    if not isinstance(name, str):
-        raise TypeError(f"preset: expected a str, got {type(name).__name__} {name!r}")
-    base = json.loads(_rmp_gym.preset_json(name))
-    return make_config(_merge(base, {} if config is None else config), **overrides)
+    return EnvConfig.preset(name, config, **overrides).to_dict()
 
 
-def make_config(config: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
-    """The complete, validated configuration: defaults, then ``config``, then keyword
-    overrides, merged key by key (nested dicts too)."""
-    merged = _merge(_merge(_CONFIG, {} if config is None else config), overrides)
-    _check_finite(merged, "")
-    return json.loads(_rmp_gym.validate_config(json.dumps(merged)))
+def make_config(
+    config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """The complete, validated configuration as a dict: defaults (or the ``EnvConfig``
+    given), then ``config``, then keyword overrides, merged key by key (nested dicts
+    too). ``EnvConfig(config, **overrides)`` is the same, typed."""
+    return env_config(config, **overrides).to_dict()
 
 
-def make_params(params: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
+def env_config(config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any) -> EnvConfig:
+    """The ``EnvConfig`` of an env's keywords: ``config`` (an ``EnvConfig``, used as the
+    base, or a dict merged into the defaults) with the overrides merged in."""
+    if isinstance(config, EnvConfig):
+        return config.replace(**overrides) if overrides else config
+    return EnvConfig(config, **overrides)
+
+
+def make_params(
+    params: Mapping[str, Any] | Params | None = None, **overrides: Any
+) -> dict[str, Any]:
     """Complete, validated physical parameters (defaults: the paper's Section 5)."""
-    merged = _merge(
-        _merge(_PARAMS, {} if params is None else params, "params"), overrides, "params"
-    )
-    _check_finite(merged, "params")
-    return json.loads(_rmp_gym.validate_params(json.dumps(merged)))
+    return Params(params, **overrides).to_dict()
 
 
-def make_gains(gains: dict[str, Any] | None = None, **overrides: Any) -> dict[str, Any]:
+def make_gains(gains: Mapping[str, Any] | Gains | None = None, **overrides: Any) -> dict[str, Any]:
     """Complete, validated Theorem 1 gains (defaults: the paper's Section 5)."""
-    merged = _merge(_merge(_GAINS, {} if gains is None else gains, "gains"), overrides, "gains")
-    _check_finite(merged, "gains")
-    return json.loads(_rmp_gym.validate_gains(json.dumps(merged)))
+    return Gains(gains, **overrides).to_dict()
 
 
 def make_targets(
-    targets: dict[str, Any] | None = None, params: dict[str, Any] | None = None, **overrides: Any
+    targets: Mapping[str, Any] | Targets | None = None,
+    params: Mapping[str, Any] | Params | None = None,
+    **overrides: Any,
 ) -> dict[str, Any]:
     """Complete, validated targets ``rho_e``, ``s_e``, ``e2`` (checked against ``params``)."""
-    merged = _merge(
-        _merge(_TARGETS, {} if targets is None else targets, "targets"), overrides, "targets"
-    )
-    _check_finite(merged, "targets")
-    return json.loads(_rmp_gym.validate_targets(json.dumps(merged), dumps(make_params(params))))
+    t = Targets(targets, **overrides)
+    t.validate(params)
+    return t.to_dict()
 
 
-def dumps(d: dict[str, Any] | None) -> str | None:
-    """JSON for the compiled module (``None`` stays ``None``: the defaults)."""
-    return None if d is None else json.dumps(_jsonable(d))
+def dumps(d: Any) -> Any:
+    """Deprecated, and no longer JSON: the compiled module takes typed objects and dicts
+    itself, so this returns ``d`` unchanged. Kept for callers written against the old
+    JSON transport (``sb3.py``, ``training/``) until they drop the call."""
+    return d

@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config, make_gains, thaw
+from rmp_gym.config import EnvConfig, Gains, make_config, thaw
 
 __all__ = ["Theorem1Policy"]
 
@@ -94,10 +94,13 @@ def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
 
 
 def _config_of(source: Any) -> dict[str, Any]:
-    """The configuration of a config dict, an env, a Gymnasium vector env or an SB3
-    ``VecEnv`` (wrapped or not); every env of a vector env must run the same task."""
+    """The configuration of a config dict or ``EnvConfig``, an env, a Gymnasium vector
+    env or an SB3 ``VecEnv`` (wrapped or not); every env of a vector env must run the
+    same task."""
     if source is None:
         return make_config()
+    if isinstance(source, EnvConfig):
+        return source.to_dict()
     if isinstance(source, Mapping):
         return make_config(thaw(source))
     sb3 = _sb3_vec_env_types()
@@ -128,16 +131,20 @@ class Theorem1Policy:
 
     :param env: an RMP env (wrapped or not), its native vector env, Gymnasium's
         ``SyncVectorEnv``/``AsyncVectorEnv`` of it, an SB3 ``VecEnv`` (``RMPVecEnv``,
-        ``DummyVecEnv``, ``SubprocVecEnv``, wrapped or not), or a config dict; ``None``:
-        the default task. An env whose observations a wrapper changes is refused.
-    :param gains: Theorem 1 gains (dict, merged into the task's); ``None``: the task's
-        ``gains`` (by default the paper's).
+        ``DummyVecEnv``, ``SubprocVecEnv``, wrapped or not), or a configuration (an
+        :class:`rmp_gym.EnvConfig` or a dict); ``None``: the default task. An env whose
+        observations a wrapper changes is refused.
+    :param gains: Theorem 1 gains (a :class:`rmp_gym.Gains`, or a dict merged into the
+        task's); ``None``: the task's ``gains`` (by default the paper's).
+
+    ``config`` and ``gains`` are the complete values, as dicts.
     """
 
-    def __init__(self, env: Any = None, gains: dict[str, Any] | None = None) -> None:
+    def __init__(self, env: Any = None, gains: Gains | Mapping[str, Any] | None = None) -> None:
         self.config = _config_of(env)
-        self.gains = make_gains(self.config["gains"], **(gains or {}))
-        self._expert = _rmp_gym.Theorem1Expert(dumps(self.config), dumps(self.gains))
+        typed = Gains(self.config["gains"]).replace(gains)
+        self.gains = typed.to_dict()
+        self._expert = _rmp_gym.Theorem1Expert(self.config, typed)
 
     def predict(
         self,
@@ -173,4 +180,4 @@ class Theorem1Policy:
 
     def __setstate__(self, d: dict[str, Any]) -> None:
         self.config, self.gains = d["config"], d["gains"]
-        self._expert = _rmp_gym.Theorem1Expert(dumps(self.config), dumps(self.gains))
+        self._expert = _rmp_gym.Theorem1Expert(self.config, self.gains)

@@ -1,14 +1,17 @@
 """The single-state RMP model for control research, named as in the paper.
 
-Every function takes optional ``params``, ``gains``, ``targets`` (dicts, merged into the
-paper's values) and ``model`` (``"full"``, ``"fixed_masses"`` or ``"two_dof_ankle"``);
-the computation is the Rust core's, bit for bit the one the environments step.
+Every function takes optional ``params``, ``gains``, ``targets`` (typed objects,
+:class:`rmp_gym.Params`, :class:`rmp_gym.Gains`, :class:`rmp_gym.Targets`, used as they
+are, or dicts, merged into the paper's values in Rust, once per call: the same bits
+either way) and ``model`` (``"full"``, ``"fixed_masses"`` or ``"two_dof_ankle"``); the
+computation is the Rust core's, bit for bit the one the environments step. Targets are
+checked against the limits of the parameters they are used with.
 
 Every function of a state also takes a batch: an ``(N, 32)`` array of flat states (as
 ``env.states()`` returns), and then answers with arrays whose first axis is ``N`` (a
 batch of states in, arrays out, never ``State`` objects). ``energy``, ``lyapunov``,
 ``lyapunov_rate``, ``tilt_deg``, ``com``, ``theorem1`` and ``classify_equilibrium``
-compute the whole batch in one Rust call (parameters parsed once); ``derivative``,
+compute the whole batch in one Rust call (parameters read once); ``derivative``,
 ``step``, ``project_onto_joint``, ``power``, ``jacobian`` and ``centroidal_inertia``
 call the single-state function row by row, with one input for every row or one row
 of inputs per state. Each row is checked as a single state is (``ValueError`` naming
@@ -26,6 +29,7 @@ Example::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,7 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_gains, make_params, make_targets
+from rmp_gym._rmp_gym import Gains, Params, Targets
 
 __all__ = [
     "State",
@@ -56,7 +60,12 @@ __all__ = [
     "tilt_deg",
 ]
 
-Params = dict[str, Any] | None
+ParamsLike = Params | Mapping[str, Any] | None
+"""Parameters as a :class:`~rmp_gym.Params` or a dict of overrides (``None``: the paper's)."""
+GainsLike = Gains | Mapping[str, Any] | None
+"""Gains as a :class:`~rmp_gym.Gains` or a dict of overrides (``None``: the paper's)."""
+TargetsLike = Targets | Mapping[str, Any] | None
+"""Targets as a :class:`~rmp_gym.Targets` or a dict of overrides (``None``: the paper's)."""
 
 
 @dataclass
@@ -216,8 +225,8 @@ def _batch_inputs(u: Any, n: int) -> NDArray[np.float64]:
     return np.ascontiguousarray(_rows(u, n, "input", 7))
 
 
-def _quantity(name: str, batch: NDArray[np.float64], **json: Any) -> NDArray[np.float64]:
-    return _rmp_gym.batch_quantity(name, batch, **json)
+def _quantity(name: str, batch: NDArray[np.float64], **configs: Any) -> NDArray[np.float64]:
+    return _rmp_gym.batch_quantity(name, batch, **configs)
 
 
 def _input(u: Any) -> NDArray[np.float64]:
@@ -236,16 +245,9 @@ def _input(u: Any) -> NDArray[np.float64]:
     return a
 
 
-def _p(params: Params) -> str | None:
-    return None if params is None else dumps(make_params(params))
-
-
-def _g(gains: Params) -> str | None:
-    return None if gains is None else dumps(make_gains(gains))
-
-
-def _t(targets: Params, params: Params) -> str | None:
-    return None if targets is None else dumps(make_targets(targets, params))
+def _params(params: ParamsLike) -> Params | None:
+    """Parameters read once, for the row-by-row loop of a batch."""
+    return None if params is None or isinstance(params, Params) else Params(params)
 
 
 def paper_initial_state() -> State:
@@ -259,7 +261,7 @@ def derivative(
     tau_l: ArrayLike,
     u_s: ArrayLike,
     *,
-    params: Params = None,
+    params: ParamsLike = None,
     model: str | None = None,
 ) -> tuple[State, NDArray[np.float64]]:
     """The time derivative (eqs. 1–12) as a :class:`State` of rates (``Ṙ = R Ω^×``),
@@ -268,14 +270,13 @@ def derivative(
     batch = as_state_batch(state)
     if batch is not None:
         u = _batch_inputs((f_l, tau_l, u_s), len(batch))
+        p = _params(params)
         rows = _per_row(
-            batch,
-            lambda x, ui: _rmp_gym.derivative(x, np.ascontiguousarray(ui), _p(params), model),
-            u,
+            batch, lambda x, ui: _rmp_gym.derivative(x, np.ascontiguousarray(ui), p, model), u
         )
         return _stack([r[0] for r in rows], (32,)), _stack([r[1] for r in rows], (3,))  # type: ignore[return-value]
     dx, torque = _rmp_gym.derivative(
-        as_state_array(state), _input((f_l, tau_l, u_s)), _p(params), model
+        as_state_array(state), _input((f_l, tau_l, u_s)), params, model
     )
     return State.from_array(dx), torque
 
@@ -285,7 +286,7 @@ def step(
     input: Any,
     dt: float,
     *,
-    params: Params = None,
+    params: ParamsLike = None,
     model: str | None = None,
     integrator: str | None = None,
     substeps: int = 1,
@@ -297,7 +298,7 @@ def step(
     batch = as_state_batch(state)
     if batch is not None:
         u = _batch_inputs(input, len(batch))
-        p = _p(params)
+        p = _params(params)
         rows = _per_row(
             batch,
             lambda x, ui: _rmp_gym.step(
@@ -306,14 +307,12 @@ def step(
             u,
         )
         return _stack(rows, (32,))  # type: ignore[return-value]
-    x = _rmp_gym.step(
-        as_state_array(state), _input(input), dt, _p(params), model, integrator, substeps
-    )
+    x = _rmp_gym.step(as_state_array(state), _input(input), dt, params, model, integrator, substeps)
     return State.from_array(x)
 
 
 def project_onto_joint(
-    state: StateLike, *, params: Params = None, model: str | None = None
+    state: StateLike, *, params: ParamsLike = None, model: str | None = None
 ) -> State:
     """The state put back onto the model's joints, as the environments do after every
     control step. The two-DOF ankle's joint is held by the equations at the acceleration
@@ -325,38 +324,42 @@ def project_onto_joint(
     they are. A batch gives ``(N, 32)``."""
     batch = as_state_batch(state)
     if batch is not None:
-        p = _p(params)
+        p = _params(params)
         rows = _per_row(batch, lambda x: _rmp_gym.project_onto_joint(x, p, model))
         return _stack(rows, (32,))  # type: ignore[return-value]
-    return State.from_array(_rmp_gym.project_onto_joint(as_state_array(state), _p(params), model))
+    return State.from_array(_rmp_gym.project_onto_joint(as_state_array(state), params, model))
 
 
-def energy(state: StateLike, *, params: Params = None) -> float:
+def energy(state: StateLike, *, params: ParamsLike = None) -> float:
     """``E = T + V_grav`` from the Lagrangian (8); ``(N,)`` for a batch."""
     batch = as_state_batch(state)
     if batch is not None:
-        return _quantity("energy", batch, params_json=_p(params))[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.energy(as_state_array(state), _p(params))
+        return _quantity("energy", batch, params=params)[:, 0]  # type: ignore[return-value]
+    return _rmp_gym.energy(as_state_array(state), params)
 
 
 def power(
-    state: StateLike, input: Any, *, params: Params = None, model: str | None = None
+    state: StateLike, input: Any, *, params: ParamsLike = None, model: str | None = None
 ) -> float:
     """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL``, which equals ``dE/dt``; ``(N,)``
     for a batch."""
     batch = as_state_batch(state)
     if batch is not None:
         u = _batch_inputs(input, len(batch))
-        p = _p(params)
+        p = _params(params)
         rows = _per_row(
             batch, lambda x, ui: _rmp_gym.power(x, np.ascontiguousarray(ui), p, model), u
         )
         return np.asarray(rows, dtype=np.float64)  # type: ignore[return-value]
-    return _rmp_gym.power(as_state_array(state), _input(input), _p(params), model)
+    return _rmp_gym.power(as_state_array(state), _input(input), params, model)
 
 
 def lyapunov(
-    state: StateLike, *, params: Params = None, gains: Params = None, targets: Params = None
+    state: StateLike,
+    *,
+    params: ParamsLike = None,
+    gains: GainsLike = None,
+    targets: TargetsLike = None,
 ) -> float:
     """Theorem 1's Morse–Lyapunov function ``V = V_L + V_P`` (eqs. 32, 34); ``(N,)``
     for a batch."""
@@ -365,26 +368,30 @@ def lyapunov(
         v = _quantity(
             "lyapunov",
             batch,
-            params_json=_p(params),
-            gains_json=_g(gains),
-            targets_json=_t(targets, params),
+            params=params,
+            gains=gains,
+            targets=targets,
         )
         return v[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.lyapunov(as_state_array(state), _p(params), _g(gains), _t(targets, params))
+    return _rmp_gym.lyapunov(as_state_array(state), params, gains, targets)
 
 
-def lyapunov_rate(state: StateLike, *, params: Params = None, gains: Params = None) -> float:
+def lyapunov_rate(state: StateLike, *, params: ParamsLike = None, gains: GainsLike = None) -> float:
     """Eq. (39): ``−(γρ̇² + Ω_Lᵀ L_Ω Ω_L + Ω_PLᵀ D Ω_PL + ṡᵀ G ṡ)``; ``(N,)`` for a
     batch."""
     batch = as_state_batch(state)
     if batch is not None:
-        v = _quantity("lyapunov_rate", batch, params_json=_p(params), gains_json=_g(gains))
+        v = _quantity("lyapunov_rate", batch, params=params, gains=gains)
         return v[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.lyapunov_rate(as_state_array(state), _p(params), _g(gains))
+    return _rmp_gym.lyapunov_rate(as_state_array(state), params, gains)
 
 
 def theorem1(
-    state: StateLike, *, params: Params = None, gains: Params = None, targets: Params = None
+    state: StateLike,
+    *,
+    params: ParamsLike = None,
+    gains: GainsLike = None,
+    targets: TargetsLike = None,
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     """Theorem 1's law (eqs. 28–30): ``(f_l, tau_l, u_s)``; for a batch ``(N,)``,
     ``(N, 3)``, ``(N, 3)``."""
@@ -393,12 +400,12 @@ def theorem1(
         u = _quantity(
             "theorem1",
             batch,
-            params_json=_p(params),
-            gains_json=_g(gains),
-            targets_json=_t(targets, params),
+            params=params,
+            gains=gains,
+            targets=targets,
         )
         return u[:, 0], u[:, 1:4], u[:, 4:7]  # type: ignore[return-value]
-    return _rmp_gym.theorem1(as_state_array(state), _p(params), _g(gains), _t(targets, params))
+    return _rmp_gym.theorem1(as_state_array(state), params, gains, targets)
 
 
 def tilt_deg(state: StateLike) -> float:
@@ -411,7 +418,7 @@ def tilt_deg(state: StateLike) -> float:
 
 
 def jacobian(
-    state: StateLike, input: Any, *, params: Params = None, model: str | None = None
+    state: StateLike, input: Any, *, params: ParamsLike = None, model: str | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The linearisation ``(A, B)`` (20 × 20, 20 × 7) in local coordinates
     ``(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)``, by central differences; for a
@@ -419,20 +426,20 @@ def jacobian(
     batch = as_state_batch(state)
     if batch is not None:
         u = _batch_inputs(input, len(batch))
-        p = _p(params)
+        p = _params(params)
         rows = _per_row(
             batch, lambda x, ui: _rmp_gym.jacobian(x, np.ascontiguousarray(ui), p, model), u
         )
         return _stack([r[0] for r in rows], (20, 20)), _stack([r[1] for r in rows], (20, 7))
-    return _rmp_gym.jacobian(as_state_array(state), _input(input), _p(params), model)
+    return _rmp_gym.jacobian(as_state_array(state), _input(input), params, model)
 
 
 def closed_loop(
     state: StateLike | None = None,
     *,
-    params: Params = None,
-    gains: Params = None,
-    targets: Params = None,
+    params: ParamsLike = None,
+    gains: GainsLike = None,
+    targets: TargetsLike = None,
     duration: float = 120.0,
     h: float = 1e-3,
     record_every: float = 0.01,
@@ -444,9 +451,9 @@ def closed_loop(
     x0 = None if state is None else as_state_array(state)
     return _rmp_gym.closed_loop(
         x0,
-        _p(params),
-        _g(gains),
-        _t(targets, params),
+        params,
+        gains,
+        targets,
         duration,
         h,
         record_every,
@@ -460,25 +467,25 @@ def paper_scenario(**kwargs: Any) -> dict[str, NDArray[np.float64]]:
     return closed_loop(None, **kwargs)
 
 
-def com(state: StateLike, *, params: Params = None) -> NDArray[np.float64]:
+def com(state: StateLike, *, params: ParamsLike = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (eq. 3); ``e3``
     points down, so upright puts it at ``(0, 0, −ρ)``; ``(N, 3)`` for a batch."""
     batch = as_state_batch(state)
     if batch is not None:
-        return _quantity("com", batch, params_json=_p(params))
-    return _rmp_gym.com(as_state_array(state), _p(params))
+        return _quantity("com", batch, params=params)
+    return _rmp_gym.com(as_state_array(state), params)
 
 
-def centroidal_inertia(state: StateLike, *, params: Params = None) -> NDArray[np.float64]:
+def centroidal_inertia(state: StateLike, *, params: ParamsLike = None) -> NDArray[np.float64]:
     """The whole RMP's centroidal (composite rigid body, "locked") inertia about its CoM,
     in {I}, 3 × 3: ``R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ``, ``R_P = R_L R_PL``, ``J_P(s) =
     J_P0 + K_P(s)`` (from the Lagrangian (8): with the hip and the tracks locked, the
     kinetic energy is ``½ m |ḃ|² + ½ ωᵀ I_c ω``); ``(N, 3, 3)`` for a batch."""
     batch = as_state_batch(state)
     if batch is not None:
-        p = _p(params)
+        p = _params(params)
         return _stack(_per_row(batch, lambda x: _rmp_gym.centroidal_inertia(x, p)), (3, 3))
-    return _rmp_gym.centroidal_inertia(as_state_array(state), _p(params))
+    return _rmp_gym.centroidal_inertia(as_state_array(state), params)
 
 
 def _stack(rows: list[Any], shape: tuple[int, ...]) -> NDArray[np.float64]:
@@ -515,7 +522,9 @@ def classify_equilibrium(state: StateLike, *, tol: float = 1e-9) -> Any:
     return str(names[0]) if one else names
 
 
-def proposition2_rates(rho_e: float | None = None, *, params: Params = None) -> NDArray[np.float64]:
+def proposition2_rates(
+    rho_e: float | None = None, *, params: ParamsLike = None
+) -> NDArray[np.float64]:
     """Proposition 2 (eqs. 22, 23): ``m g ρ_e / J_L,ii(ρ_e)`` for ``i = 1, 2`` (1/s²), the
     leg's tilt eigenvalues being ``λ = ±√(…)`` (real: divergent) at the inverted
     equilibrium and ``±i√(…)`` at the hanging one. ``rho_e``: the leg length (m;
@@ -527,7 +536,9 @@ def proposition2_rates(rho_e: float | None = None, *, params: Params = None) -> 
         array([3.3979..., 3.4716...])
     """
     if rho_e is None:
-        rho_e = float(make_targets(None, params)["rho_e"])
+        targets = Targets()
+        targets.validate(params)
+        rho_e = targets.rho_e
     if isinstance(rho_e, bool) or not isinstance(rho_e, int | float | np.floating):
         raise TypeError(f"rho_e: expected a real number, got {type(rho_e).__name__}")
-    return np.array(_rmp_gym.proposition2_rates(float(rho_e), _p(params)))
+    return np.array(_rmp_gym.proposition2_rates(float(rho_e), params))

@@ -15,7 +15,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, freeze, make_config, thaw
+from rmp_gym.config import EnvConfig, freeze
 
 REASONS = _rmp_gym.BatchEnv.reason_names()
 INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
@@ -31,9 +31,9 @@ def reason_strings(codes: NDArray[np.uint8]) -> NDArray[np.object_]:
     return _REASON_ARRAY[codes]
 
 
-def spaces_for(config: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
+def spaces_for(config: EnvConfig | Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
     """Observation and action spaces of a configuration."""
-    lo, hi = _rmp_gym.observation_bounds(dumps(dict(config)))
+    lo, hi = _rmp_gym.observation_bounds(config)
     obs = spaces.Box(lo, hi, dtype=np.float32)
     act = spaces.Box(-1.0, 1.0, (_rmp_gym.ACT_DIM,), dtype=np.float32)
     return obs, act
@@ -90,21 +90,24 @@ def changed_fields(old: Any, new: Any, path: str = "") -> list[str]:
 class CoreBacked:
     """A front end over one core ``BatchEnv``.
 
-    ``config`` is the task's complete configuration, read-only; ``set_config`` changes
-    it from the next reset (see :meth:`set_config`)."""
+    ``config`` is the task's complete configuration, read-only (``env_config`` the same,
+    typed); ``set_config`` changes it from the next reset (see :meth:`set_config`)."""
 
     render_mode: str | None
     _core: Any
+    _env_config: EnvConfig
     _config: dict[str, Any]
     _frozen: dict[str, Any]
-    _pending: dict[str, Any] | None = None
+    _pending: EnvConfig | None = None
     _renderer: Any = None
 
     # -- configuration ----------------------------------------------------------------
 
-    def _init_config(self, config: dict[str, Any]) -> None:
-        self._config = config
-        self._frozen = freeze(config)
+    def _init_config(self, config: EnvConfig | Mapping[str, Any]) -> None:
+        """The configuration, read once: the typed object the core gets, and its dict."""
+        self._env_config = config if isinstance(config, EnvConfig) else EnvConfig(config)
+        self._config = self._env_config.to_dict()
+        self._frozen = freeze(self._config)
         self._pending = None
 
     @property
@@ -115,34 +118,44 @@ class CoreBacked:
         return self._frozen
 
     @property
+    def env_config(self) -> EnvConfig:
+        """The configuration of the task as an :class:`rmp_gym.EnvConfig` (immutable;
+        equal to ``EnvConfig(config)``): ``RMPBalanceEnv(config=env.env_config)``
+        builds the same task."""
+        return self._env_config
+
+    @property
     def pending_config(self) -> dict[str, Any] | None:
         """The configuration ``set_config`` asked for that waits for the next reset of
         every env (``None`` when none waits)."""
-        return None if self._pending is None else freeze(self._pending)
+        return None if self._pending is None else freeze(self._pending.to_dict())
 
-    def _core_config(self, config: dict[str, Any]) -> dict[str, Any]:
+    def _core_config(self, config: EnvConfig) -> EnvConfig:
         """The configuration the core runs for ``config`` (the same, unless overridden)."""
         return config
 
     def _observation_box(self) -> spaces.Box:
         raise NotImplementedError
 
-    def _check_config_change(self, new: dict[str, Any]) -> None:
+    def _check_config_change(self, new: EnvConfig) -> None:
         """Refuse what an env cannot change once made: its observation space (wrappers
         and policies were built for it)."""
         obs, _ = spaces_for(new)
         if obs != self._observation_box():
-            fields = changed_fields(self._config, new)
+            fields = changed_fields(self._config, new.to_dict())
             raise ValueError(
                 f"set_config: {', '.join(fields)} would change the observation space; "
                 "make a new env for that task"
             )
 
-    def set_config(self, config: Mapping[str, Any] | None = None, **overrides: Any) -> None:
-        """Change the task from the next reset, for curricula: ``config`` and keyword
-        overrides are merged into the current (or already pending) configuration as at
-        construction, and validated at once (``ValueError``/``TypeError`` naming the
-        field, nothing changed). Changing the observation space is refused.
+    def set_config(
+        self, config: EnvConfig | Mapping[str, Any] | None = None, **overrides: Any
+    ) -> None:
+        """Change the task from the next reset, for curricula: ``config`` (a dict, or a
+        whole ``EnvConfig``) and keyword overrides are merged into the current (or
+        already pending) configuration as at construction, and validated at once
+        (``ValueError``/``TypeError`` naming the field, nothing changed). Changing the
+        observation space is refused.
 
         A change of ``start`` and ``randomization`` alone (which only shape new
         episodes) applies at every env's next reset, autoresets included. Any other
@@ -156,28 +169,26 @@ class CoreBacked:
             env.set_config(start={"max_tilt_deg": 20.0})  # applies at the next reset
             env.unwrapped.config["start"]["max_tilt_deg"]  # 20.0
         """
-        if config is not None and not isinstance(config, Mapping):
-            raise TypeError(f"config: expected a dict, got {type(config).__name__}")
-        base = self._pending if self._pending is not None else self._config
-        new = make_config(make_config(thaw(base), **thaw(dict(config or {}))), **overrides)
+        base = self._pending if self._pending is not None else self._env_config
+        new = base.replace(config, **overrides)
         self._check_config_change(new)
-        fields = changed_fields(self._config, new)
+        fields = changed_fields(self._config, new.to_dict())
         if not fields:
             self._pending = None
         elif {f.split(".")[0] for f in fields} <= RESET_ONLY_FIELDS:
-            self._core.set_config(dumps(self._core_config(new)))
+            self._core.set_config(self._core_config(new))
             self._init_config(new)
         else:
             self._pending = new
 
-    def _config_for_reset(self) -> dict[str, Any]:
+    def _config_for_reset(self) -> EnvConfig:
         """The configuration the next full reset will run (the pending one, if any)."""
-        return self._pending if self._pending is not None else self._config
+        return self._pending if self._pending is not None else self._env_config
 
     def _apply_pending(self) -> None:
         """At a reset of every env: the pending configuration takes effect."""
         if self._pending is not None:
-            self._core.set_config(dumps(self._core_config(self._pending)))
+            self._core.set_config(self._core_config(self._pending))
             self._init_config(self._pending)
 
     # -- threads, kernel, states ------------------------------------------------------
@@ -245,12 +256,8 @@ class CoreBacked:
         t = float(self._core.episode_steps()[index]) * self._config["dt"]
         with np.errstate(all="ignore"):
             try:
-                v = _rmp_gym.lyapunov(
-                    x,
-                    self._core.episode_params_json(index),
-                    dumps(self._config["gains"]),
-                    dumps(self._config["targets"]),
-                )
+                cfg = self._env_config
+                v = _rmp_gym.lyapunov(x, self._core.episode_params(index), cfg.gains, cfg.targets)
             except ValueError:  # a diverged state
                 v = float("nan")
         return self._renderer.render(x, time_s=t, lyapunov=v)
@@ -270,6 +277,11 @@ class CoreBacked:
 
     def __setstate__(self, d: dict[str, Any]) -> None:
         d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
+        # A pickle from before the typed configuration held dicts only.
+        if "_env_config" not in d:
+            d["_env_config"] = EnvConfig(d["_config"])
+        if isinstance(d.get("_pending"), Mapping):
+            d["_pending"] = EnvConfig(d["_pending"])
         self.__dict__.update(d)
         self._frozen = freeze(self._config)
 

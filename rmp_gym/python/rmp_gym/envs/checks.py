@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps
+from rmp_gym.config import EnvConfig
 from rmp_gym.physics import as_state_array
 
 SEED_LIMIT = 2**64
@@ -84,14 +84,17 @@ def check_options(options: Any, allowed: Collection[str]) -> Mapping[str, Any]:
 
 
 def checked_state(
-    state: Any, config: Mapping[str, Any], field: str = "state"
+    state: Any, config: EnvConfig | Mapping[str, Any], field: str = "state"
 ) -> NDArray[np.float64]:
     """A start state as the core's 32 float64 values, validated against ``config``'s
     limits and model exactly as a reset from it would be (``ValueError`` naming the
     field; prefixed with ``field`` when it is not plain ``"state"``)."""
     try:
         x = as_state_array(state)
-        _rmp_gym.validate_state(x, dumps(config["params"]), str(config["model"]))
+        if isinstance(config, EnvConfig):
+            _rmp_gym.validate_state(x, config.params, config.model)
+        else:
+            _rmp_gym.validate_state(x, config["params"], str(config["model"]))
     except (TypeError, ValueError) as e:
         if field == "state":
             raise
@@ -100,7 +103,10 @@ def checked_state(
 
 
 def checked_state_batch(
-    states: Any, config: Mapping[str, Any], num_envs: int, selected: NDArray[np.bool_]
+    states: Any,
+    config: EnvConfig | Mapping[str, Any],
+    num_envs: int,
+    selected: NDArray[np.bool_],
 ) -> NDArray[np.float64]:
     """``options["state"]`` of a vector env: an ``(N, 32)`` array whose rows of the
     envs to reset (``selected``) are validated; the other rows are not read."""

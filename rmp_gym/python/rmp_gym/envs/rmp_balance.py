@@ -135,7 +135,7 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config
+from rmp_gym.config import EnvConfig, env_config
 from rmp_gym.envs.base import (
     INFO_KEYS,
     NO_LIMIT,
@@ -192,10 +192,10 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
         self._time_limit_outside = False
-        self._init_config(make_config(**config))
+        self._init_config(env_config(**config))
         self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}
-        self.observation_space, self.action_space = spaces_for(self._config)  # type: ignore[assignment]
-        self._core = _rmp_gym.BatchEnv(dumps(self._config), 1, random_seed(), "disabled", 1)
+        self.observation_space, self.action_space = spaces_for(self._env_config)  # type: ignore[assignment]
+        self._core = _rmp_gym.BatchEnv(self._env_config, 1, random_seed(), "disabled", 1)
         self._init_render_options(render_options)
 
     # -- who truncates ----------------------------------------------------------------
@@ -213,22 +213,19 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         self.__dict__["_spec"] = value
         if value is not None and not self._time_limit_outside:
             self._time_limit_outside = True
-            self._core.set_config(dumps(self._core_config(self._config)))
+            self._core.set_config(self._core_config(self._env_config))
 
-    def _core_config(self, config: dict[str, Any]) -> dict[str, Any]:
+    def _core_config(self, config: EnvConfig) -> EnvConfig:
         if self._time_limit_outside:
-            return {**config, "max_episode_steps": NO_LIMIT}
+            return config.replace(max_episode_steps=NO_LIMIT)
         return config
 
     def _observation_box(self) -> Any:
         return self.observation_space
 
-    def _check_config_change(self, new: dict[str, Any]) -> None:
+    def _check_config_change(self, new: EnvConfig) -> None:
         super()._check_config_change(new)
-        if (
-            self._time_limit_outside
-            and new["max_episode_steps"] != self._config["max_episode_steps"]
-        ):
+        if self._time_limit_outside and new.max_episode_steps != self._config["max_episode_steps"]:
             raise ValueError(
                 "max_episode_steps: this env was made by gymnasium.make, whose TimeLimit "
                 "truncates it; pass gymnasium.make(..., max_episode_steps=N) instead"
@@ -345,15 +342,15 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         threads = check_count(threads, "threads")
         self.render_mode = render_mode
         self.autoreset_mode = mode
-        self._init_config(make_config(**config))
+        self._init_config(env_config(**config))
         self.metadata = {
             **self.metadata,
             "autoreset_mode": mode,
             "render_fps": render_fps(self._config["dt"]),
         }
-        self.single_observation_space, self.single_action_space = spaces_for(self._config)
+        self.single_observation_space, self.single_action_space = spaces_for(self._env_config)
         self._core = _rmp_gym.BatchEnv(
-            dumps(self._config), self.num_envs, random_seed(), _CORE_MODES[mode], threads
+            self._env_config, self.num_envs, random_seed(), _CORE_MODES[mode], threads
         )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)

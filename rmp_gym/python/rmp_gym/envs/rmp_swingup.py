@@ -123,7 +123,7 @@ from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from rmp_gym.config import preset_config
+from rmp_gym.config import EnvConfig
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
 
 __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
@@ -132,11 +132,17 @@ __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
 PRESET = "swing_up"
 
 
+def _preset(config: dict[str, Any]) -> EnvConfig:
+    """The task's configuration with an env's keywords merged in (``config=`` a whole
+    ``EnvConfig`` or dict, then the fields)."""
+    return EnvConfig.preset(PRESET, config.pop("config", None), **config)
+
+
 class RMPSwingUpEnv(RMPBalanceEnv):
     __doc__ = __doc__
 
     def __init__(self, render_mode: str | None = None, **config: Any) -> None:
-        super().__init__(render_mode=render_mode, **preset_config(PRESET, config))
+        super().__init__(render_mode=render_mode, config=_preset(config))
 
 
 class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
@@ -156,5 +162,5 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
             render_mode=render_mode,
             autoreset_mode=autoreset_mode,
             threads=threads,
-            **preset_config(PRESET, config),
+            config=_preset(config),
         )
