@@ -247,7 +247,7 @@ def _input(u: Any) -> NDArray[np.float64]:
 
 def _params(params: ParamsLike) -> Params | None:
     """Parameters read once, for the row-by-row loop of a batch."""
-    return None if params is None or isinstance(params, Params) else Params(params)
+    return params if params is None or isinstance(params, Params) else Params(params)
 
 
 def paper_initial_state() -> State:
