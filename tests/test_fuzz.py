@@ -145,7 +145,7 @@ def test_any_config_builds_a_working_env_or_names_the_field(
         # The env itself: `gym.make` keeps `max_episode_steps` for its own TimeLimit.
         env = rmp_gym.RMPBalanceEnv(**kwargs)
     except (ValueError, TypeError) as err:
-        assert_names_a_field(err, CONFIG_PATHS | {"bogus", "config"})
+        assert_names_a_field(err, CONFIG_PATHS | {"bogus", "config", "start.nope"})
         return
     obs, _ = env.reset(seed=seed)
     assert_outputs_in_box(env, obs)

@@ -14,19 +14,26 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
 
-NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort"]
+NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate"]
 # The reward is rounded to float32; the terms are the float64 values it was rounded from.
 F32_HALF_ULP = 2.0**-24
 
 
-def numpy_terms(config: Any, x: np.ndarray, action: np.ndarray) -> dict[str, float]:
-    """The terms of the env's reward for state ``x`` after the step and the action."""
+def numpy_terms(
+    config: Any, x: np.ndarray, action: np.ndarray, prev: np.ndarray | None = None
+) -> dict[str, float]:
+    """The terms of the env's reward for state ``x`` after the step and the action
+    (``prev``: the episode's previous action, ``None`` at its first step)."""
     w, t = config["reward"], config["targets"]
     r_l = x[2:11].reshape(3, 3)
     tilt = np.arctan2(np.hypot(r_l[0, 2], r_l[1, 2]), -r_l[2, 2])
     rho, rho_dot = x[0], x[1]
     omega_l, omega_pl, s, s_dot = x[11:14], x[23:26], x[26:29], x[29:32]
     a = np.clip(action.astype(np.float64), -1.0, 1.0)
+    rate = 0.0
+    if prev is not None:
+        d = a - np.clip(prev.astype(np.float64), -1.0, 1.0)
+        rate = -w["action_rate"] * min(1.0, float(d @ d) / 7)
     if config["model"] == "fixed_masses":
         a = a[:4]
     motion = (rho_dot / 0.5) ** 2 + omega_l @ omega_l + omega_pl @ omega_pl / 4 + 4 * s_dot @ s_dot
@@ -38,13 +45,15 @@ def numpy_terms(config: Any, x: np.ndarray, action: np.ndarray) -> dict[str, flo
         "s": -w["s"] * min(1.0, ds),
         "velocity": -w["velocity"] * min(1.0, motion),
         "effort": -w["effort"] * min(1.0, float(a @ a) / 7),
+        "action_rate": rate,
     }
 
 
 @pytest.mark.parametrize("model", ["full", "fixed_masses", "two_dof_ankle"])
 def test_single_env_terms_sum_to_reward(model: str) -> None:
-    env = RMPBalanceEnv(model=model, reward={"tilt": 0.4, "effort": 0.25})
+    env = RMPBalanceEnv(model=model, reward={"tilt": 0.3, "effort": 0.25, "action_rate": 0.1})
     _, info = env.reset(seed=3)
+    prev = None
     assert info["reward_terms"] == dict.fromkeys(NAMES, 0.0)
     rng = np.random.default_rng(0)
     seen = 0
@@ -56,13 +65,15 @@ def test_single_env_terms_sum_to_reward(model: str) -> None:
         assert all(type(v) is float for v in terms.values())
         assert abs(sum(terms.values()) - reward) <= F32_HALF_ULP
         assert np.float32(sum(terms.values())) == np.float32(reward)
-        want = numpy_terms(env.unwrapped.config, env.unwrapped.state, action)
+        want = numpy_terms(env.unwrapped.config, env.unwrapped.state, action, prev)
         for k in NAMES:
             assert terms[k] == pytest.approx(want[k], abs=1e-12, rel=1e-12), k
         assert all(terms[k] <= 0.0 for k in NAMES[1:])
         seen += 1
+        prev = action
         if terminated or truncated:
             env.reset()
+            prev = None
     assert seen == 200
 
 
@@ -118,20 +129,31 @@ def test_vector_env_layout_is_sync_vector_envs(mode: AutoresetMode) -> None:
         assert finals >= 2
 
 
-def test_sb3_infos_carry_the_terms_of_the_final_step() -> None:
+@pytest.mark.parametrize("full_infos", [False, True])
+def test_sb3_infos_carry_the_terms_of_the_final_step(full_infos: bool) -> None:
+    """An ended env's dict carries its final step's terms (every env's with
+    ``full_infos``); ``step_infos`` has every env's, as arrays, either way."""
     pytest.importorskip("stable_baselines3")
     from rmp_gym.sb3 import RMPVecEnv
 
     n = 3
-    venv = RMPVecEnv(num_envs=n, seed=2, max_episode_steps=10)
+    venv = RMPVecEnv(num_envs=n, seed=2, max_episode_steps=10, full_infos=full_infos)
     venv.reset()
     assert all(i["reward_terms"] == dict.fromkeys(NAMES, 0.0) for i in venv.reset_infos)
     rng = np.random.default_rng(2)
     ended = 0
     for _ in range(25):
         _, reward, dones, infos = venv.step(rng.uniform(-1, 1, (n, 7)).astype(np.float32))
+        columns = venv.step_infos
         for i, info in enumerate(infos):
-            assert list(info["reward_terms"]) == NAMES
-            assert abs(sum(info["reward_terms"].values()) - reward[i]) <= F32_HALF_ULP
+            if dones[i] or full_infos:
+                assert list(info["reward_terms"]) == NAMES
+                assert abs(sum(info["reward_terms"].values()) - reward[i]) <= F32_HALF_ULP
+            else:
+                assert info == {}
+            key = "final_reward_terms" if dones[i] else "reward_terms"
+            row = {k: float(v[i]) for k, v in columns[key].items()}
+            assert list(row) == NAMES
+            assert abs(sum(row.values()) - reward[i]) <= F32_HALF_ULP
             ended += int(dones[i])
     assert ended >= 2 * n

@@ -66,6 +66,9 @@ class LearnedPolicy:
         import rmp_gym
         from rmp_gym.artifacts import load_normalization, load_policy, verify
 
+        # Env options the policy acts through (e.g. the residual expert), merged into
+        # the configuration of the envs it is evaluated on.
+        self.env_overrides: dict[str, Any] = {}
         spaces = rmp_gym.RMPBalanceEnv()
         self.policy = load_policy(
             model_path,
