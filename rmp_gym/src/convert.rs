@@ -1,17 +1,16 @@
-//! Conversions between core types and flat arrays / JSON strings.
+//! Conversions between core types and flat arrays, and of the names of models and
+//! integrators.
 //!
 //! A state crosses as its 32 float64 values in the core's layout (`State::FIELDS`:
 //! `ρ, ρ̇, R_L (9, row-major), Ω_L (3), R_PL (9, row-major), Ω_PL (3), s (3), ṡ (3)`),
 //! which Python reads by name through `STATE_SLICES`. Parameters, gains, targets and
-//! configurations cross as JSON (serde), so that the Rust structs stay the one source
-//! of truth and unknown keys are rejected by name.
+//! configurations cross as typed objects or dicts (`crate::config`).
 
 use crate::errors::invalid;
 use numpy::{Element, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::PyResult;
 use rmp_core::names::from_name;
-use rmp_core::{Gains, Integrator, Model, Params, RmpError, State, Targets, env::EnvConfig};
-use serde::de::DeserializeOwned;
+use rmp_core::{Integrator, Model, RmpError, State};
 
 /// Length of the flat state vector.
 pub const STATE_LEN: usize = State::LEN;
@@ -48,36 +47,6 @@ pub fn vec_to_state(v: &[f64]) -> PyResult<State> {
     Ok(State::from_array(a))
 }
 
-fn parse<T: DeserializeOwned>(field: &str, json: &str) -> Result<T, RmpError> {
-    rmp_core::error::from_json(field, json)
-}
-
-/// Parse and validate parameters (`None`: the paper's).
-pub fn params(json: Option<&str>) -> Result<Params, RmpError> {
-    let p: Params = json.map(|j| parse("params", j)).transpose()?.unwrap_or_default();
-    p.validate()?;
-    Ok(p)
-}
-
-/// Parse and validate gains (`None`: the paper's).
-pub fn gains(json: Option<&str>) -> Result<Gains, RmpError> {
-    let g: Gains = json.map(|j| parse("gains", j)).transpose()?.unwrap_or_default();
-    g.validate()?;
-    Ok(g)
-}
-
-/// Parse and validate targets against `p` (`None`: the paper's).
-pub fn targets(json: Option<&str>, p: &Params) -> Result<Targets, RmpError> {
-    let t: Targets = json.map(|j| parse("targets", j)).transpose()?.unwrap_or_default();
-    t.validate(p)?;
-    Ok(t)
-}
-
-/// Parse and validate an env configuration (`None`: the default task).
-pub fn config(json: Option<&str>) -> Result<EnvConfig, RmpError> {
-    json.map(EnvConfig::from_json).transpose().map(Option::unwrap_or_default)
-}
-
 /// Parse a model name (`rmp_core::names`: serde's names).
 pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
     name.map(|n| from_name("model", n)).transpose().map(Option::unwrap_or_default)
@@ -86,9 +55,4 @@ pub fn model(name: Option<&str>) -> Result<Model, RmpError> {
 /// Parse an integrator name.
 pub fn integrator(name: Option<&str>) -> Result<Integrator, RmpError> {
     name.map(|n| from_name("integrator", n)).transpose().map(Option::unwrap_or_default)
-}
-
-/// Serialise any core struct as JSON.
-pub fn to_json<T: serde::Serialize>(v: &T) -> String {
-    serde_json::to_string(v).expect("core structs serialise")
 }
