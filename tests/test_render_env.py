@@ -40,7 +40,8 @@ def test_rgb_array_frames() -> None:
 def test_frame_shows_the_tilt() -> None:
     env = gym.make("RMPBalance-v0", render_mode="rgb_array")
     env.reset(options={"state": UPRIGHT})
-    assert env.unwrapped.state[2:11].tolist() == [-1.0, 0, 0, 0, 1.0, 0, 0, 0, -1.0]
+    r_l = env.unwrapped.state[physics.STATE_SLICES["r_l"]]
+    assert r_l.tolist() == [-1.0, 0, 0, 0, 1.0, 0, 0, 0, -1.0]
     upright = _check_frame(env.render())
     # Rendering is a pure function of the state.
     np.testing.assert_array_equal(env.render(), upright)

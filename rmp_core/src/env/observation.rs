@@ -77,11 +77,42 @@ pub fn decode(config: &EnvConfig, obs: &[f32]) -> State {
 }
 
 /// Clip an observation into the box of [`observation_bounds`] (noise, or a terminal
-/// state past a rate limit, can leave it).
+/// state past a rate limit, can leave it). The bounds are written out by index here, as
+/// in the table above, instead of built with [`observation_bounds`]: building the two
+/// arrays at every observation cost 350 instructions per env-step (callgrind), a tenth
+/// of the AVX2 step. A unit test holds the two to the same box.
 #[inline]
 pub fn clip_to_bounds(config: &EnvConfig, obs: &mut [f32]) {
-    let (lo, hi) = observation_bounds(config);
-    for ((v, lo), hi) in obs[..OBS_DIM].iter_mut().zip(lo).zip(hi) {
-        *v = v.clamp(lo, hi);
+    let (p, t) = (&config.params, &config.targets);
+    let c = |v: &mut f32, lo: f64, hi: f64| *v = v.clamp(lo as f32, hi as f32);
+    c(&mut obs[0], p.rho_min - t.rho_e, p.rho_max - t.rho_e);
+    c(&mut obs[1], -RHO_DOT_LIMIT, RHO_DOT_LIMIT);
+    for i in 0..9 {
+        c(&mut obs[2 + i], -1.0, 1.0);
+        c(&mut obs[14 + i], -1.0, 1.0);
+    }
+    for i in 0..3 {
+        c(&mut obs[11 + i], -OMEGA_LIMIT, OMEGA_LIMIT);
+        c(&mut obs[23 + i], -OMEGA_LIMIT, OMEGA_LIMIT);
+        c(&mut obs[26 + i], p.s_min - t.s_e[i], p.s_max - t.s_e[i]);
+        c(&mut obs[29 + i], -S_DOT_LIMIT, S_DOT_LIMIT);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The clip's box is [`observation_bounds`]'s.
+    #[test]
+    fn the_clip_is_the_bounds_box() {
+        let mut config = EnvConfig::default();
+        config.targets.s_e.y += 0.01;
+        let (lo, hi) = observation_bounds(&config);
+        let mut below = [-1e9f32; OBS_DIM];
+        let mut above = [1e9f32; OBS_DIM];
+        clip_to_bounds(&config, &mut below);
+        clip_to_bounds(&config, &mut above);
+        assert_eq!((below, above), (lo, hi));
     }
 }
