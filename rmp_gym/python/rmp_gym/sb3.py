@@ -46,10 +46,10 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
+from rmp_gym.envs._core_backed import PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     REASONS,
-    PerEnvAccess,
     random_seed,
     reason_strings,
     render_fps,

@@ -136,12 +136,11 @@ from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, make_config
+from rmp_gym.envs._core_backed import CoreBacked, PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     NO_LIMIT,
     REASONS,
-    CoreBacked,
-    PerEnvAccess,
     random_seed,
     reason_strings,
     render_fps,
