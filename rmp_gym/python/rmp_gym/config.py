@@ -15,7 +15,7 @@ from __future__ import annotations
 import copy
 import json
 from collections.abc import Mapping
-from typing import Any, NoReturn
+from typing import Any, NoReturn, overload
 
 import numpy as np
 
@@ -40,7 +40,7 @@ class FrozenDict(dict):  # type: ignore[type-arg]
     def __deepcopy__(self, memo: dict[int, Any]) -> dict[str, Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
-    def copy(self) -> dict[str, Any]:  # type: ignore[override]
+    def copy(self) -> dict[str, Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -56,7 +56,7 @@ class FrozenList(list):  # type: ignore[type-arg]
     def __deepcopy__(self, memo: dict[int, Any]) -> list[Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
-    def copy(self) -> list[Any]:  # type: ignore[override]
+    def copy(self) -> list[Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -102,7 +102,7 @@ def _merge(base: dict[str, Any], overrides: Any, field: str = "") -> dict[str, A
     """``base`` with ``overrides`` merged in key by key; a section of ``base`` (a dict)
     can only be overridden by a dict (``TypeError`` naming it otherwise)."""
     _check_mapping(overrides, field or "config")
-    out = thaw(base)
+    out: dict[str, Any] = thaw(base)
     for key, value in overrides.items():
         path = f"{field}.{key}" if field else str(key)
         if isinstance(out.get(key), dict):
@@ -179,6 +179,12 @@ def make_targets(
     return json.loads(_rmp_gym.validate_targets(json.dumps(merged), dumps(make_params(params))))
 
 
-def dumps(d: dict[str, Any] | None) -> str | None:
+@overload
+def dumps(d: Mapping[str, Any]) -> str: ...
+@overload
+def dumps(d: None) -> None: ...
+@overload
+def dumps(d: Mapping[str, Any] | None) -> str | None: ...
+def dumps(d: Mapping[str, Any] | None) -> str | None:
     """JSON for the compiled module (``None`` stays ``None``: the defaults)."""
     return None if d is None else json.dumps(_jsonable(d))

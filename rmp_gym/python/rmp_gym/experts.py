@@ -118,7 +118,7 @@ def _config_of(source: Any) -> dict[str, Any]:
         raise ValueError(f"env: cannot find an RMP configuration on {type(source).__name__}")
     if any(thaw(c) != thaw(configs[0]) for c in configs[1:]):
         raise ValueError("env: its envs run different tasks; build one expert per task")
-    config = thaw(configs[0])
+    config: dict[str, Any] = thaw(configs[0])
     _check_raw(source, config)
     return config
 

@@ -179,9 +179,11 @@ def _load(mjcf: Any) -> mujoco.MjModel:
     raise TypeError(f"mjcf: expected a path or a mujoco.MjModel, got {type(mjcf).__name__}")
 
 
-def _posture(model: mujoco.MjModel, qpos: ArrayLike | None, field: str = "qpos") -> NDArray:
+def _posture(
+    model: mujoco.MjModel, qpos: ArrayLike | None, field: str = "qpos"
+) -> NDArray[np.float64]:
     if qpos is None:
-        return (model.key_qpos[0] if model.nkey > 0 else model.qpos0).copy()
+        return np.array(model.key_qpos[0] if model.nkey > 0 else model.qpos0, dtype=np.float64)
     q = np.asarray(qpos, dtype=np.float64)
     if q.shape != (model.nq,):
         raise ValueError(f"{field}: expected {model.nq} values (model.nq), got shape {q.shape}")
@@ -308,7 +310,7 @@ class HumanoidFit:
         return self.robot.com_height
 
 
-def _principal(inertia_rmp: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+def _principal(inertia_rmp: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     moments, axes = np.linalg.eigh(inertia_rmp)
     if np.linalg.det(axes) < 0.0:
         axes[:, 2] = -axes[:, 2]
@@ -600,7 +602,9 @@ class InertiaTrajectory:
     fit: HumanoidFit
 
 
-def _follow(axes: NDArray, moments: NDArray, previous: NDArray) -> tuple[NDArray, NDArray]:
+def _follow(
+    axes: NDArray[np.float64], moments: NDArray[np.float64], previous: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Order and sign the eigenvectors to stay closest to ``previous`` (tracks keep their
     axes through crossings of the moments); a proper rotation."""
     best, best_score = None, -math.inf

@@ -100,9 +100,9 @@ def tilt_from_upright_deg(r_l: NDArray[np.floating]) -> float:
 
 def _tilt_colour(fraction: float) -> NDArray[np.float64]:
     """Green (0) -> amber (0.5) -> red (1) for a tilt fraction of 90 degrees."""
-    green = np.array([0.20, 0.72, 0.30])
-    amber = np.array([0.96, 0.70, 0.10])
-    red = np.array([0.88, 0.16, 0.14])
+    green: NDArray[np.float64] = np.array([0.20, 0.72, 0.30])
+    amber: NDArray[np.float64] = np.array([0.96, 0.70, 0.10])
+    red: NDArray[np.float64] = np.array([0.88, 0.16, 0.14])
     f = float(np.clip(fraction, 0.0, 1.0))
     if f < 0.5:
         return green + (amber - green) * (f / 0.5)
@@ -317,7 +317,9 @@ class RMPRenderer:
         self._cx = (self.width - 1) / 2 - f * (xr.max() + xr.min()) / 2
         self._cy = (self.height - 1) / 2 + f * (yr.max() + yr.min()) / 2
 
-    def _project(self, world: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
+    def _project(
+        self, world: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Screen coordinates (u, v) and depth z of world points of shape (n, 3)."""
         cam = (world - self._eye) @ self._cam.T
         z = cam[:, 2]
@@ -366,7 +368,9 @@ class RMPRenderer:
         dgx = np.clip(dgx, 1e-6, 1.0)
         dgy = np.clip(dgy, 1e-6, 1.0)
 
-        def line_cover(c: NDArray, dc: NDArray, spacing: float, half: float) -> NDArray:
+        def line_cover(
+            c: NDArray[np.float64], dc: NDArray[np.float64], spacing: float, half: float
+        ) -> NDArray[np.float64]:
             dist = np.abs(c / spacing - np.round(c / spacing)) * spacing
             cover = np.clip((half + 0.5 * dc - dist) / dc, 0.0, 1.0)
             return np.minimum(cover, 2 * half / dc)
@@ -552,7 +556,9 @@ class RMPRenderer:
         region += alpha[..., None] * (target - region)
 
     def _draw_shadows(
-        self, canvas: FloatArray, segments: list[tuple[NDArray, NDArray, float]]
+        self,
+        canvas: FloatArray,
+        segments: list[tuple[NDArray[np.float64], NDArray[np.float64], float]],
     ) -> None:
         """Soft shadows from a light straight above: ground-plane capsules.
 
@@ -592,7 +598,9 @@ class RMPRenderer:
         region = canvas[y0:y1, x0:x1]
         region *= (1.0 - 0.32 * shadow)[..., None]
 
-    def _draw_tilt_arc(self, canvas: FloatArray, axis_w: NDArray, tilt_deg: float) -> None:
+    def _draw_tilt_arc(
+        self, canvas: FloatArray, axis_w: NDArray[np.float64], tilt_deg: float
+    ) -> None:
         """Arc at the ankle from the upright direction to the leg axis."""
         cos_t = float(np.clip(axis_w[2], -1.0, 1.0))
         theta = float(np.arccos(cos_t))
@@ -704,7 +712,7 @@ class RMPRenderer:
         zbuf.fill(np.inf)
 
         # Shadows on the ground (drawn before the bodies, onto the background).
-        shadow_segments: list[tuple[NDArray, NDArray, float]] = [
+        shadow_segments: list[tuple[NDArray[np.float64], NDArray[np.float64], float]] = [
             (pts[0], pts[1], _LEG_ROD_RADIUS),
             (pts[0], pts[2], _LEG_SLEEVE_RADIUS),
             (pts[1], pts[1], _HIP_RADIUS),
@@ -753,7 +761,9 @@ class RMPRenderer:
         return canvas.astype(np.uint8)
 
 
-def _parts(state: Any) -> tuple[float, NDArray, NDArray, NDArray]:
+def _parts(
+    state: Any,
+) -> tuple[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """``(rho, R_L, R_PL, s)`` of a ``physics.State`` or a flat 32-value state."""
     if hasattr(state, "to_array"):
         state = state.to_array()

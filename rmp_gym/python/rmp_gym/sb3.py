@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from copy import deepcopy
-from typing import Any
+from typing import Any, SupportsIndex
 
 import gymnasium as gym
 import numpy as np
@@ -103,7 +103,7 @@ class StepInfos(list):  # type: ignore[type-arg]
     def _materialised(self) -> list[dict[str, Any]]:
         return [self._at(i) for i in range(len(self))]
 
-    def __getitem__(self, index: Any) -> Any:  # type: ignore[override]
+    def __getitem__(self, index: Any) -> Any:
         if isinstance(index, slice):
             return [self._at(i) for i in range(len(self))[index]]
         n = len(self)
@@ -128,13 +128,13 @@ class StepInfos(list):  # type: ignore[type-arg]
         list.pop(self, i)
         return d
 
-    def __add__(self, other: Any) -> list[Any]:  # type: ignore[override]
+    def __add__(self, other: Any) -> list[Any]:
         return self._materialised() + list(other)
 
     def __radd__(self, other: Any) -> list[Any]:
         return list(other) + self._materialised()
 
-    def __mul__(self, k: Any) -> list[Any]:  # type: ignore[override]
+    def __mul__(self, k: SupportsIndex) -> list[Any]:
         return self._materialised() * k
 
     __rmul__ = __mul__

@@ -7,7 +7,7 @@ contract of Gymnasium's ``call``/``get_attr``/``set_attr`` and SB3's
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -17,6 +17,9 @@ from numpy.typing import NDArray
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps, freeze, make_config, thaw
 from rmp_gym.envs.base import RESET_ONLY_FIELDS, changed_fields, make_renderer, spaces_for
+
+if TYPE_CHECKING:
+    from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
 
 __all__ = ["PER_ENV_ATTRIBUTES", "PER_ENV_METHODS", "CoreBacked", "PerEnvAccess"]
 
@@ -28,11 +31,11 @@ class CoreBacked:
     it from the next reset (see :meth:`set_config`)."""
 
     render_mode: str | None
-    _core: Any
+    _core: _rmp_gym.BatchEnv
     _config: dict[str, Any]
     _frozen: dict[str, Any]
     _pending: dict[str, Any] | None = None
-    _renderer: Any = None
+    _renderer: RMPRenderer | RMPMultiViewRenderer | None = None
 
     # -- configuration ----------------------------------------------------------------
 
@@ -173,9 +176,11 @@ class CoreBacked:
     def _frame(self, index: int) -> NDArray[np.uint8]:
         if self._renderer is None:
             self.configure_renderer(**(self._render_options or {}))
+        renderer = self._renderer
+        assert renderer is not None
         x = self._core.states()[index]
-        if not self._renderer.overlay:
-            return self._renderer.render(x)
+        if not renderer.overlay:
+            return renderer.render(x)
         t = float(self._core.episode_steps()[index]) * self._config["dt"]
         with np.errstate(all="ignore"):
             try:
@@ -187,7 +192,7 @@ class CoreBacked:
                 )
             except ValueError:  # a diverged state
                 v = float("nan")
-        return self._renderer.render(x, time_s=t, lyapunov=v)
+        return renderer.render(x, time_s=t, lyapunov=v)
 
     def _render_env(self, index: int) -> NDArray[np.uint8] | None:
         if self.render_mode is None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import secrets
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from gymnasium import spaces
@@ -14,6 +14,9 @@ from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import dumps
+
+if TYPE_CHECKING:
+    from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
 
 REASONS = _rmp_gym.BatchEnv.reason_names()
 INFO_KEYS = ("tilt_deg", "lyapunov", "energy", "is_success", "reason")
@@ -53,7 +56,7 @@ RENDER_OPTIONS = frozenset(
 _MULTI_VIEW_OPTIONS = frozenset({"width", "height", "views", "overlay"})
 
 
-def make_renderer(options: Mapping[str, Any]) -> Any:
+def make_renderer(options: Mapping[str, Any]) -> RMPRenderer | RMPMultiViewRenderer:
     """An ``RMPRenderer`` (or ``RMPMultiViewRenderer``, with ``views``) for frame options,
     checked: ``ValueError``/``TypeError`` naming the option."""
     from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer

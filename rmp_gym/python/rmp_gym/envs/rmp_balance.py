@@ -203,7 +203,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
     # own `max_episode_steps=N`, or none for -1) and sets `spec` right after building it:
     # from then on the TimeLimit alone truncates, so that `make`'s argument is obeyed.
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> EnvSpec | None:
         return self.__dict__.get("_spec")
 
@@ -261,7 +261,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         obs, reward, terminated, truncated, info = self._core.step(a)
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(info)
 
-    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+    def render(self) -> NDArray[np.uint8] | None:
         return self._render_env(0)
 
     @property
@@ -428,7 +428,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         # The core computes rewards in float32; Gymnasium's vector envs return float64.
         return obs, reward.astype(np.float64), terminated, truncated, infos
 
-    def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override]
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             self._render_env(0)  # warns
             return None
