@@ -8,6 +8,14 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2,
 use pyo3::prelude::*;
 use rmp_core::env::{ACT_DIM, AutoresetMode, BatchEnv, Kernel, OutputColumns, Termination};
 
+/// `index` as the index of one of `n` envs (`ValueError` naming `field` otherwise).
+fn check_index(field: &str, index: usize, n: usize) -> PyResult<usize> {
+    if index >= n {
+        return Err(invalid(field, format!("{index} is outside [0, {}]", n.saturating_sub(1))));
+    }
+    Ok(index)
+}
+
 fn parse_mode(mode: &str) -> PyResult<AutoresetMode> {
     match mode {
         "next_step" => Ok(AutoresetMode::NextStep),
@@ -120,6 +128,41 @@ impl PyBatchEnv {
         reset_result(py, guard(|| OutputColumns::gather(self.inner.outputs(), false))?)
     }
 
+    /// Start env `indices[k]` from row `k` of `states` (`len(indices) × 32`), in that
+    /// order, as that many `reset_to_state` calls would, but gathering the outputs once
+    /// (O(N) where the calls are O(N²)). Every index and row is checked before any env
+    /// changes. Returns `(obs, info)` for all envs.
+    fn reset_to_states<'py>(
+        &mut self,
+        py: Python<'py>,
+        indices: Vec<usize>,
+        states: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<ResetResult<'py>> {
+        let shape = states.shape();
+        if shape != [indices.len(), convert::STATE_LEN] {
+            return Err(invalid(
+                "states",
+                format!("expected shape ({}, {}), got {shape:?}", indices.len(), convert::STATE_LEN),
+            ));
+        }
+        let n = self.inner.num_envs();
+        let rows = convert::rows2(&states);
+        let config = self.inner.config();
+        let mut starts = Vec::with_capacity(indices.len());
+        for (k, (&i, row)) in indices.iter().zip(rows.chunks_exact(convert::STATE_LEN)).enumerate() {
+            check_index(&format!("indices[{k}]"), i, n)?;
+            let x = convert::vec_to_state(row)?;
+            if let Err(e) = x.validate_for(config.model, &config.params) {
+                return Err(invalid(&format!("states[{k}]"), e));
+            }
+            starts.push((i, x));
+        }
+        for (i, x) in &starts {
+            guard(|| self.inner.reset_to_state(*i, x))?;
+        }
+        reset_result(py, guard(|| OutputColumns::gather(self.inner.outputs(), false))?)
+    }
+
     /// Step every env with its row of `actions` (`N × 7` float32). Returns
     /// `(obs, reward, terminated, truncated, info)`; in same-step mode `info` also
     /// holds `has_final`, `final_obs` and `final_info` (a dict of the same arrays).
@@ -158,6 +201,13 @@ impl PyBatchEnv {
         Ok(Array2::from_shape_vec((n, convert::STATE_LEN), v).expect("shape matches").into_pyarray(py))
     }
 
+    /// The current state of env `index`, 32 float64 values: row `index` of `states()`,
+    /// without copying the other envs' states.
+    fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let i = check_index("index", index, self.inner.num_envs())?;
+        Ok(PyArray1::from_slice(py, &convert::state_to_vec(self.inner.state(i))))
+    }
+
     /// Control steps taken in each env's current episode.
     fn episode_steps<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
         PyArray1::from_vec(py, (0..self.inner.num_envs()).map(|i| self.inner.episode_steps(i)).collect())
@@ -165,10 +215,8 @@ impl PyBatchEnv {
 
     /// The physical parameters of env `index`'s current episode, as JSON.
     fn episode_params_json(&self, index: usize) -> PyResult<String> {
-        if index >= self.inner.num_envs() {
-            return Err(invalid("index", format!("{index} out of range")));
-        }
-        Ok(convert::to_json(&self.inner.episode_params(index)))
+        let i = check_index("index", index, self.inner.num_envs())?;
+        Ok(convert::to_json(&self.inner.episode_params(i)))
     }
 
     /// The whole batch (configuration, states, generators, counters) as JSON.

@@ -120,6 +120,13 @@ class BatchEnv:
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Start env ``index`` from a flat 32-value state (validated)."""
 
+    def reset_to_states(
+        self, indices: Sequence[int], states: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Start env ``indices[k]`` from row ``k`` of ``states`` (``len(indices) × 32``), as
+        that many :meth:`reset_to_state` calls would, gathering the outputs once; every
+        index and row is checked before any env changes."""
+
     def step(
         self, actions: NDArray[np.float32]
     ) -> tuple[
@@ -136,7 +143,11 @@ class BatchEnv:
     def states(self) -> NDArray[np.float64]:
         """The current states, ``N × 32`` float64."""
 
-    def episode_steps(self) -> NDArray[np.uint32]:
+    def state(self, index: int) -> NDArray[np.float64]:
+        """The current state of env ``index`` (32 float64 values): row ``index`` of
+        :meth:`states`, without copying the other envs' states."""
+
+    def episode_steps(self) -> NDArray[np.uint64]:
         """Control steps taken in each env's current episode."""
 
     def episode_params_json(self, index: int) -> str:

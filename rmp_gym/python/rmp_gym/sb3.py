@@ -247,16 +247,10 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         self._apply_pending()
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
         obs, info = self._core.reset(seeds, None)
-        for i, x in enumerate(states):
-            if x is not None:
-                obs_i, info_i = self._core.reset_to_state(i, x)
-                obs[i] = obs_i[i]
-                for key in info:
-                    if key == "reward_terms":
-                        for name in info[key]:
-                            info[key][name][i] = info_i[key][name][i]
-                    else:
-                        info[key][i] = info_i[key][i]
+        given = [i for i, x in enumerate(states) if x is not None]
+        if given:
+            rows = np.stack([x for x in states if x is not None])
+            obs, info = self._core.reset_to_states(given, rows)
         self.reset_infos = self._infos(info, None)
         self._core_info = info
         self._reset_seeds()

@@ -145,6 +145,10 @@ class CoreBacked:
         """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
         return self._core.states()
 
+    def _state_of(self, index: int) -> NDArray[np.float64]:
+        """The current state of env ``index`` alone (the core copies no other)."""
+        return self._core.state(index)
+
     # -- frames and pickling ----------------------------------------------------------
 
     _render_options: dict[str, Any] | None = None
@@ -178,7 +182,7 @@ class CoreBacked:
             self.configure_renderer(**(self._render_options or {}))
         renderer = self._renderer
         assert renderer is not None
-        x = self._core.states()[index]
+        x = self._state_of(index)
         if not renderer.overlay:
             return renderer.render(x)
         t = float(self._core.episode_steps()[index]) * self._config["dt"]
@@ -216,13 +220,13 @@ class CoreBacked:
 # -- the per-env contract of a batch ------------------------------------------------------
 
 PER_ENV_ATTRIBUTES: dict[str, Callable[[Any, int], Any]] = {
-    "state": lambda env, i: env._core.states()[i],
+    "state": lambda env, i: env._state_of(i),
 }
 """Attributes that differ between the envs of a batch: what a single ``RMPBalanceEnv``
 of a ``SyncVectorEnv``/``DummyVecEnv`` would answer for env ``i``."""
 
 PER_ENV_METHODS: dict[str, Callable[..., Any]] = {
-    "states": lambda env, i: env._core.states()[i : i + 1],
+    "states": lambda env, i: env._state_of(i)[np.newaxis],
     "render": lambda env, i: env._frame(i) if env.render_mode == "rgb_array" else None,
 }
 """Methods whose answer differs between the envs of a batch (as a single env's)."""

@@ -267,7 +267,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
     @property
     def state(self) -> NDArray[np.float64]:
         """The current state, flat (see :mod:`rmp_gym.physics`)."""
-        return self._core.states()[0]
+        return self._state_of(0)
 
     @staticmethod
     def _info(info: dict[str, Any]) -> dict[str, Any]:
@@ -397,8 +397,8 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         if states is not None:
             # As the single env: from given states the generators are only reseeded
             # (if asked), and then draw the observation noise.
-            for i in np.flatnonzero(selected):
-                obs, info = self._core.reset_to_state(int(i), states[i])
+            idx = np.flatnonzero(selected)
+            obs, info = self._core.reset_to_states(idx.tolist(), np.ascontiguousarray(states[idx]))
         return obs, vector_infos(info)
 
     def step(
