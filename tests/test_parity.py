@@ -87,6 +87,44 @@ CASES: dict[str, dict[str, Any]] = {
 }
 
 
+@pytest.mark.parametrize("case", [*CASES, "swing_up", "limits"])
+def test_actions_to_inputs_is_the_env_map(case: str) -> None:
+    """``physics.actions_to_inputs`` is the map the envs apply (the reference above, bit
+    for bit), for one action or a batch, under each task's actuator limits."""
+    if case == "swing_up":
+        cfg = rmp_gym.preset_config("swing_up")
+    elif case == "limits":
+        cfg = rmp_gym.make_config(action={"f_l": [-3.0, 40.0], "tau_l": [1.0, 2.0, 3.0]})
+    else:
+        cfg = gym.make("RMPBalance-v0", **CASES[case]).unwrapped.config
+    a = np.random.default_rng(2).uniform(-1.5, 1.5, (50, 7)).astype(np.float32)
+    u = physics.actions_to_inputs(a, cfg)
+    assert u.shape == (50, 7) and u.dtype == np.float64
+    for k in range(50):
+        np.testing.assert_array_equal(u[k], action_to_input(a[k], cfg))
+        np.testing.assert_array_equal(physics.actions_to_inputs(a[k], cfg), u[k])
+    # Keyword overrides merge into the defaults as make_config's.
+    np.testing.assert_array_equal(
+        physics.actions_to_inputs(a, **{k: cfg[k] for k in ("action", "model")}), u
+    )
+
+
+def test_actions_to_inputs_checks_its_input() -> None:
+    # A float64 beyond float32's range is clipped, as the envs do, not rounded to inf.
+    u = physics.actions_to_inputs(np.array([1e300, -1e300, 0, 0, 0, 0, 0]))
+    np.testing.assert_array_equal(u[:3], [55.0, -15.0, 0.0])
+    for bad, match in [
+        (np.full(7, np.nan), "non-finite"),
+        (np.zeros(7, dtype=int), "floating-point"),
+        (np.zeros(6), r"shape \(7,\) or \(N, 7\)"),
+        (np.zeros((2, 2, 7)), r"shape \(7,\) or \(N, 7\)"),
+    ]:
+        with pytest.raises(ValueError, match=match):
+            physics.actions_to_inputs(bad)
+    with pytest.raises(ValueError, match="action"):
+        physics.actions_to_inputs(np.zeros(7), action={"f_l": [1.0]})
+
+
 @pytest.mark.parametrize("case", CASES)
 def test_single_env_step_is_physics_step(case: str) -> None:
     env = gym.make("RMPBalance-v0", **CASES[case])

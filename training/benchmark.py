@@ -34,14 +34,12 @@ from tqdm import tqdm
 from rmp_gym import (
     RMPBalanceVectorEnv,
     Theorem1Policy,
-    _rmp_gym,
     make_config,
     physics,
     preset_config,
 )
 from rmp_gym import policies as policies_data
 from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS, push_envelope_condition
-from rmp_gym.config import dumps
 from training.common import (
     SHIPPED_MODEL,
     SHIPPED_SWINGUP_MODEL,
@@ -151,11 +149,6 @@ def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
     return policy(env) if is_factory else policy
 
 
-def physical_inputs(config: dict[str, Any], actions: np.ndarray) -> np.ndarray:
-    """The inputs ``(f_L, τ_L, u_s)`` that actions command: the core's own mapping."""
-    return _rmp_gym.actions_to_inputs(np.ascontiguousarray(actions, np.float32), dumps(config))
-
-
 def residual_sum(expert: np.ndarray, actions: np.ndarray, scale: float) -> np.ndarray:
     """The residual env's action before clipping, as the core computes it (in float64)."""
     return (expert.astype(np.float64) + scale * actions.astype(np.float64)).astype(np.float32)
@@ -193,11 +186,9 @@ def run_episodes(
     env = RMPBalanceVectorEnv(num_envs=n, autoreset_mode="disabled", threads=threads, **overrides)
     cfg = env.config
     pol = resolve(policy, env)
-    obs, _ = env.reset(seed=seed)
-    if paper_start:
-        x0 = physics.paper_initial_state().to_array()
-        for i in range(n):
-            obs[i] = env._core.reset_to_state(i, x0)[0][i]
+    # From the paper's start the generators are only reseeded, as from a seeded reset.
+    starts = np.tile(physics.paper_initial_state().to_array(), (n, 1)) if paper_start else None
+    obs, _ = env.reset(seed=seed, options=None if starts is None else {"state": starts})
     # Hover: f_L = m g with m = 6 m_p + m_L (Section 3.2.2), no torque or mass force.
     m_g = (6 * cfg["params"]["m_p"] + cfg["params"]["m_l"]) * cfg["params"]["g"]
     dt, steps = cfg["dt"], cfg["max_episode_steps"]
@@ -217,7 +208,7 @@ def run_episodes(
         actions, _ = pol.predict(obs, deterministic=True)
         actions = np.asarray(actions, dtype=np.float32).reshape(n, 7)
         applied = actions if expert is None else residual_sum(expert(obs), actions, scale)
-        u = physical_inputs(cfg, applied)
+        u = physics.actions_to_inputs(applied, cfg)
         if record:
             trace["states"].append(env.states().copy())
             trace["inputs"].append(u.copy())

@@ -32,8 +32,7 @@ from typing import Any
 import numpy as np
 
 import rmp_gym
-from rmp_gym import RMPSwingUpVectorEnv, Theorem1Policy, _rmp_gym
-from rmp_gym.config import dumps
+from rmp_gym import RMPSwingUpVectorEnv, Theorem1Policy, physics
 from training.benchmark import wilson
 
 SWEEP_SEED = 0  # the starts the preset was chosen on
@@ -91,7 +90,7 @@ def run(n: int, seed: int, threads: int = 2, **overrides: Any) -> Run:
     dt = cfg["dt"]
     for k in range(cfg["max_episode_steps"]):
         actions, _ = expert.predict(obs)
-        asked = _rmp_gym.actions_to_inputs(wide.predict(obs)[0], dumps(wide_cfg))
+        asked = physics.actions_to_inputs(wide.predict(obs)[0], wide_cfg)
         over = (
             (asked[:, 0] < f0 - 1e-6)
             | (asked[:, 0] > f1 + 1e-6)

@@ -22,6 +22,7 @@ from rmp_gym.config import (
 )
 from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPSwingUpVectorEnv
 from rmp_gym.experts import Theorem1Policy
+from rmp_gym.physics import actions_to_inputs
 
 from rmp_gym import conditions, policies  # isort: skip  (they use the names above)
 
@@ -33,6 +34,7 @@ __all__ = [
     "RMPSwingUpVectorEnv",
     "Theorem1Policy",
     "__version__",
+    "actions_to_inputs",
     "conditions",
     "default_config",
     "make_config",

@@ -26,6 +26,7 @@ Example::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -33,10 +34,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_gains, make_params, make_targets
+from rmp_gym.config import dumps, make_config, make_gains, make_params, make_targets
 
 __all__ = [
     "State",
+    "actions_to_inputs",
     "centroidal_inertia",
     "classify_equilibrium",
     "closed_loop",
@@ -531,3 +533,38 @@ def proposition2_rates(rho_e: float | None = None, *, params: Params = None) -> 
     if isinstance(rho_e, bool) or not isinstance(rho_e, int | float | np.floating):
         raise TypeError(f"rho_e: expected a real number, got {type(rho_e).__name__}")
     return np.array(_rmp_gym.proposition2_rates(float(rho_e), _p(params)))
+
+
+def actions_to_inputs(
+    actions: ArrayLike, config: Mapping[str, Any] | None = None, **overrides: Any
+) -> NDArray[np.float64]:
+    """The physical inputs ``[f_L, τ_L (3), u_s (3)]`` that actions of the box
+    ``[-1, 1]^7`` command under an env configuration's actuator limits (``action``):
+    ``f_L = f_min + (a_0 + 1)/2 (f_max − f_min)``, ``τ_L,i = a_i τ_max,i``,
+    ``u_s,i = a_{3+i} u_max,i``, after clipping to the box, as the envs apply them (the
+    core's ``env::action::action_to_input``, bit for bit). ``actions``: 7 values or an
+    ``(N, 7)`` batch of floats (rounded to float32, as the envs take them, after clipping a
+    wider float; a non-finite value is a ``ValueError``); ``config`` and ``overrides``: an
+    env configuration, merged into the defaults as by :func:`rmp_gym.make_config`
+    (``env.unwrapped.config``, say). Returns float64 values of the same shape; the input
+    of episodes with ``randomization.actuator_frac`` differs by that episode's draw.
+
+    Example::
+
+        >>> physics.actions_to_inputs(np.zeros(7))  # f_L mid-range, no torque or force
+        array([27.5,  0. ,  0. ,  0. ,  0. ,  0. ,  0. ])
+    """
+    a = np.asarray(actions)
+    if a.dtype.kind != "f":
+        raise ValueError(f"actions: expected a floating-point array, got dtype {a.dtype}")
+    single = a.ndim == 1
+    if a.shape[-1:] != (_rmp_gym.ACT_DIM,) or a.ndim not in (1, 2):
+        raise ValueError(f"actions: expected shape (7,) or (N, 7), got {a.shape}")
+    if a.dtype.itemsize > 4:
+        if not np.all(np.isfinite(a)):
+            raise ValueError("actions: contains a non-finite value")
+        a = np.clip(a, -1.0, 1.0)
+    batch = np.ascontiguousarray(a.reshape(-1, _rmp_gym.ACT_DIM), dtype=np.float32)
+    full = make_config(None if config is None else dict(config), **overrides)
+    u = _rmp_gym.actions_to_inputs(batch, dumps(full))
+    return u[0] if single else u
