@@ -58,7 +58,7 @@ if ENV_ID not in registry:
         id=ENV_ID,
         entry_point="rmp_gym.envs:RMPBalanceEnv",
         vector_entry_point="rmp_gym.envs:RMPBalanceVectorEnv",
-        max_episode_steps=1000,
+        max_episode_steps=preset_config(TASKS[ENV_ID])["max_episode_steps"],
     )
 
 if SWINGUP_ID not in registry:

@@ -60,19 +60,25 @@ __all__ = [
 
 Params = dict[str, Any] | None
 
+_TARGETS = make_targets()
+"""The core's default targets: a ``State``'s attitude and proof-mass positions default to
+them (upright, ``R_L = e2``, with the masses at ``s_e``)."""
+
 
 @dataclass
 class State:
     """The RMP state ``(ρ, ρ̇, R_L, Ω_L, R_PL, Ω_PL, s, ṡ)``; ``Ω_L`` in {L}, ``Ω_PL``
-    and ``s`` in {P}. ``to_array`` gives the flat 32-value layout of the core."""
+    and ``s`` in {P}. ``to_array`` gives the flat 32-value layout of the core. Every field
+    but ``rho`` defaults to the core's target at rest: ``r_l`` the upright ``e2``, ``r_pl``
+    the identity, ``s`` the masses' ``s_e``, the rates zero."""
 
     rho: float
     rho_dot: float = 0.0
-    r_l: NDArray[np.float64] = field(default_factory=lambda: np.diag([-1.0, 1.0, -1.0]))
+    r_l: NDArray[np.float64] = field(default_factory=lambda: np.array(_TARGETS["e2"]))
     omega_l: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     r_pl: NDArray[np.float64] = field(default_factory=lambda: np.eye(3))
     omega_pl: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
-    s: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0735, 0.0525, 0.0588]))
+    s: NDArray[np.float64] = field(default_factory=lambda: np.array(_TARGETS["s_e"]))
     s_dot: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
     def to_array(self) -> NDArray[np.float64]:
