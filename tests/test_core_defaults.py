@@ -4,13 +4,18 @@
 
 from __future__ import annotations
 
+import inspect
 import json
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 import rmp_gym
+import rmp_gym.config
 from rmp_gym import _rmp_gym, physics
+from rmp_gym.envs.base import CONFIG_FIELDS
+from rmp_gym.sb3 import RMPVecEnv
 
 
 def test_state_defaults_are_the_core_targets_at_rest() -> None:
@@ -31,3 +36,45 @@ def test_registered_episode_lengths_are_the_presets() -> None:
     for env_id, preset in rmp_gym.TASKS.items():
         steps = json.loads(_rmp_gym.preset_json(preset))["max_episode_steps"]
         assert gym.spec(env_id).max_episode_steps == steps
+
+
+CONSTRUCTORS = {
+    "RMPBalanceEnv": (rmp_gym.RMPBalanceEnv, "balance"),
+    "RMPBalanceVectorEnv": (rmp_gym.RMPBalanceVectorEnv, "balance"),
+    "RMPSwingUpEnv": (rmp_gym.RMPSwingUpEnv, "swing_up"),
+    "RMPSwingUpVectorEnv": (rmp_gym.RMPSwingUpVectorEnv, "swing_up"),
+    "RMPVecEnv": (RMPVecEnv, "balance"),
+}
+
+
+@pytest.mark.parametrize("name", CONSTRUCTORS)
+def test_signature_lists_every_config_field(name: str) -> None:
+    """One keyword-only parameter per ``EnvConfig`` field, in the core's order, each
+    showing the task's default (a section: ``None``, the task's), so that a new field
+    cannot be left out of a constructor."""
+    cls, preset = CONSTRUCTORS[name]
+    task = rmp_gym.preset_config(preset)
+    params = inspect.signature(cls).parameters
+    keywords = [p for p in params.values() if p.kind is inspect.Parameter.KEYWORD_ONLY]
+    assert [p.name for p in keywords] == list(rmp_gym.default_config())
+    assert list(CONFIG_FIELDS) == list(rmp_gym.default_config())
+    for p in keywords:
+        assert p.annotation != inspect.Parameter.empty, p.name
+        want = None if isinstance(task[p.name], dict) else task[p.name]
+        assert p.default == want, p.name
+    assert list(params.values())[-1].kind is inspect.Parameter.VAR_KEYWORD
+    if name in ("RMPBalanceEnv", "RMPSwingUpEnv"):  # the vector envs refer to these
+        assert "| ``residual`` |" in (cls.__doc__ or "")
+
+
+@pytest.mark.parametrize("name", CONSTRUCTORS)
+def test_keywords_reach_the_config(name: str) -> None:
+    cls, preset = CONSTRUCTORS[name]
+    env = cls(dt=0.01, start={"max_tilt_deg": 20.0}, params=None)
+    want = rmp_gym.preset_config(preset, dt=0.01, start={"max_tilt_deg": 20.0})
+    assert rmp_gym.config.thaw(env.config) == want
+    assert rmp_gym.config.thaw(cls().config) == rmp_gym.preset_config(preset)
+    with pytest.raises(ValueError, match=r"^dtt: unknown field `dtt`, expected one of `model`"):
+        cls(dtt=0.01)
+    with pytest.raises(ValueError, match=r"^dt: "):
+        cls(dt="0.02")

@@ -35,7 +35,7 @@ Example::
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from copy import deepcopy
 from typing import Any, SupportsIndex
 
@@ -45,11 +45,12 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config
+from rmp_gym.config import default_config, dumps, make_config
 from rmp_gym.envs._core_backed import PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     REASONS,
+    config_keywords,
     random_seed,
     reason_strings,
     render_fps,
@@ -64,6 +65,9 @@ from rmp_gym.envs.checks import (
 )
 
 __all__ = ["RMPVecEnv", "StepInfos"]
+
+_DEFAULTS = default_config()
+"""The core's default task: the defaults the constructor's signature shows."""
 
 
 class _Running(dict):  # type: ignore[type-arg]
@@ -159,7 +163,8 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         ``lyapunov``, ``energy``, ``is_success``, ``reason``, ``TimeLimit.truncated``), not
         only the ended envs' (default ``False``: see the module; the same quantities are
         always in :attr:`step_infos`).
-    :param config: any ``EnvConfig`` field (see :class:`rmp_gym.RMPBalanceEnv`).
+    :param model: ... ``residual``: the ``EnvConfig`` fields, keyword-only, as
+        :class:`rmp_gym.RMPBalanceEnv`'s (its table; ``None``: the default).
 
     ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
     the given states at the next ``reset()``; the options are validated when set
@@ -172,10 +177,29 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         seed: int | None = None,
         threads: int = 1,
         render_mode: str | None = None,
-        render_options: dict[str, Any] | None = None,
+        render_options: Mapping[str, Any] | None = None,
         full_infos: bool = False,
-        **config: Any,
+        *,
+        model: str = _DEFAULTS["model"],
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str = _DEFAULTS["integrator"],
+        dt: float = _DEFAULTS["dt"],
+        substeps: int = _DEFAULTS["substeps"],
+        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
+        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         num_envs = check_count(num_envs, "num_envs")
         if not isinstance(full_infos, bool):
             raise TypeError(f"full_infos: expected a bool, got {type(full_infos).__name__}")

@@ -86,3 +86,65 @@ def changed_fields(old: Any, new: Any, path: str = "") -> list[str]:
             out += changed_fields(old.get(key), new.get(key), sub)
         return out
     return [] if old == new else [path]
+
+
+# -- the constructors' configuration keywords ----------------------------------------------
+
+CONFIG_FIELDS: dict[str, tuple[str, str]] = {
+    "model": ("str", '``"full"``, ``"fixed_masses"`` (``s`` held), ``"two_dof_ankle"``'),
+    "params": ("dict", "physical parameters (Section 5's); merged key by key"),
+    "targets": ("dict", "``rho_e``, ``s_e`` and the upright attitude ``e2``"),
+    "integrator": ("str", '``"rkmk4"`` (on SO(3)) or ``"rk4"``'),
+    "dt": ("float", "control step (s); ``metadata['render_fps'] = 1/dt``"),
+    "substeps": ("int", "integrator steps per control step"),
+    "max_episode_steps": ("int", "truncation, when the env truncates itself"),
+    "terminate_on_fall": ("bool", "end the episode when the tilt reaches 90°"),
+    "action": ("dict", "actuator limits ``f_l`` (N), ``tau_l`` (N·m), ``u_s`` (N)"),
+    "start": ("dict", "the start distribution (tilt, spreads, rates)"),
+    "randomization": ("dict", "``mass_frac``, ``inertia_frac``, ``actuator_frac``"),
+    "pushes": ("dict", "random impulses: ``probability``, ``impulse``"),
+    "obs_noise_std": ("float", "Gaussian observation noise"),
+    "reward": ("dict", "weights and scales of the reward's terms"),
+    "success": ("dict", "the ``is_success`` thresholds"),
+    "gains": ("dict", "Theorem 1's gains (the expert's, the residual's)"),
+    "residual": ("dict", "``enabled``, ``scale``: act on top of Theorem 1"),
+}
+"""Every ``EnvConfig`` field, in the core's order, with its type and meaning: the
+keyword-only parameters of every env constructor (a test keeps both lists equal to the
+core's fields)."""
+
+
+def config_keywords(given: Mapping[str, Any], unknown: Mapping[str, Any]) -> dict[str, Any]:
+    """The configuration a constructor was given: each ``EnvConfig`` keyword of its
+    ``locals()`` that is not ``None`` (``None``: the task's default), then any ``unknown``
+    keyword, which :func:`rmp_gym.make_config` refuses naming it."""
+    out = {k: given[k] for k in CONFIG_FIELDS if given.get(k) is not None}
+    out.update(unknown)
+    return out
+
+
+def keyword_table(defaults: Mapping[str, Any]) -> str:
+    """The Type/Default/Description table of the configuration keywords, with the
+    defaults of a task (a section's default: its entries, merged into by a dict)."""
+    rows = ["| Parameter | Type | Default | Description |", "|---|---|---|---|"]
+    for name, (kind, what) in CONFIG_FIELDS.items():
+        value = defaults[name]
+        shown = "the task's (see ``config``)" if isinstance(value, Mapping) else f"``{value!r}``"
+        rows.append(f"| ``{name}`` | ``{kind}`` | {shown} | {what} |")
+    return "\n".join(rows)
+
+
+def with_keyword_table(doc: str | None, defaults: Mapping[str, Any]) -> str:
+    """An env's docstring with its keyword table (:func:`keyword_table`) ending the
+    Arguments section (before ``## Vectorized environment``), as Gymnasium's MuJoCo envs
+    tabulate theirs."""
+    doc = doc or ""
+    table = (
+        "Keyword-only, one per ``EnvConfig`` field (``None``, or a keyword left out: the "
+        "task's default; a dict is merged into the default section; an unknown keyword "
+        "is a ``ValueError`` naming it):\n\n" + keyword_table(defaults) + "\n\n"
+    )
+    mark = "## Vectorized environment"
+    if mark in doc:
+        return doc.replace(mark, table + mark, 1)
+    return doc.rstrip() + "\n\n" + table

@@ -125,6 +125,7 @@ be ints. For stable-baselines3 use ``rmp_gym.sb3.RMPVecEnv``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -135,16 +136,18 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config
+from rmp_gym.config import default_config, dumps, make_config
 from rmp_gym.envs._core_backed import CoreBacked, PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     NO_LIMIT,
     REASONS,
+    config_keywords,
     random_seed,
     reason_strings,
     render_fps,
     spaces_for,
+    with_keyword_table,
 )
 from rmp_gym.envs.checks import (
     check_actions,
@@ -156,6 +159,9 @@ from rmp_gym.envs.checks import (
 )
 
 __all__ = ["RMPBalanceEnv", "RMPBalanceVectorEnv", "autoreset_mode_of", "vector_infos"]
+
+_DEFAULTS = default_config()
+"""The core's default task: the defaults the constructors' signatures show."""
 
 # Gymnasium's AutoresetMode values are "NextStep", ...; the core's names are snake_case.
 _CORE_MODES = {
@@ -177,16 +183,35 @@ def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
 
 
 class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacked):
-    __doc__ = __doc__
+    __doc__ = with_keyword_table(__doc__, _DEFAULTS)
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
         render_mode: str | None = None,
-        render_options: dict[str, Any] | None = None,
-        **config: Any,
+        render_options: Mapping[str, Any] | None = None,
+        *,
+        model: str = _DEFAULTS["model"],
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str = _DEFAULTS["integrator"],
+        dt: float = _DEFAULTS["dt"],
+        substeps: int = _DEFAULTS["substeps"],
+        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
+        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
@@ -316,6 +341,9 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
     ``i`` (of the envs reset), every row validated before anything changes. Any other
     key is refused.
 
+    The configuration keywords (``model`` ... ``residual``, keyword-only) are
+    :class:`RMPBalanceEnv`'s (see its table).
+
     ``call``, ``get_attr`` and ``set_attr`` behave as ``SyncVectorEnv``'s over single
     envs: ``get_attr("state")`` gives each env's state, ``call("set_config", ...)``
     changes the task (see :meth:`set_config`), and attributes of the whole batch
@@ -333,10 +361,29 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        render_options: dict[str, Any] | None = None,
+        render_options: Mapping[str, Any] | None = None,
         threads: int = 1,
-        **config: Any,
+        *,
+        model: str = _DEFAULTS["model"],
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str = _DEFAULTS["integrator"],
+        dt: float = _DEFAULTS["dt"],
+        substeps: int = _DEFAULTS["substeps"],
+        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
+        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         mode = autoreset_mode_of(autoreset_mode)
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")

@@ -119,11 +119,13 @@ ankle, and the tilt bar stops at 90°.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
 from rmp_gym.config import preset_config
+from rmp_gym.envs.base import config_keywords, with_keyword_table
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
 
 __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
@@ -131,12 +133,43 @@ __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
 #: The core's name of this task's configuration (``EnvConfig::preset``).
 PRESET = "swing_up"
 
+_DEFAULTS = preset_config(PRESET)
+"""This task's defaults: those the constructors' signatures show."""
+
 
 class RMPSwingUpEnv(RMPBalanceEnv):
-    __doc__ = __doc__
+    __doc__ = with_keyword_table(__doc__, _DEFAULTS)
 
-    def __init__(self, render_mode: str | None = None, **config: Any) -> None:
-        super().__init__(render_mode=render_mode, **preset_config(PRESET, config))
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        render_options: Mapping[str, Any] | None = None,
+        *,
+        model: str = _DEFAULTS["model"],
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str = _DEFAULTS["integrator"],
+        dt: float = _DEFAULTS["dt"],
+        substeps: int = _DEFAULTS["substeps"],
+        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
+        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
+    ) -> None:
+        config = config_keywords(locals(), unknown)
+        super().__init__(
+            render_mode=render_mode,
+            render_options=render_options,
+            **preset_config(PRESET, config),
+        )
 
 
 class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
@@ -148,13 +181,34 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_options: Mapping[str, Any] | None = None,
         threads: int = 1,
-        **config: Any,
+        *,
+        model: str = _DEFAULTS["model"],
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str = _DEFAULTS["integrator"],
+        dt: float = _DEFAULTS["dt"],
+        substeps: int = _DEFAULTS["substeps"],
+        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
+        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         super().__init__(
             num_envs=num_envs,
             render_mode=render_mode,
             autoreset_mode=autoreset_mode,
+            render_options=render_options,
             threads=threads,
             **preset_config(PRESET, config),
         )
