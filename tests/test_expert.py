@@ -21,7 +21,6 @@ from rmp_gym import RMPBalanceVectorEnv, Theorem1Policy, physics
 
 N_STARTS = 1000
 N_STEPS = 1000
-MEASURED_SUCCESS = 1.0
 MIN_SUCCESS = 0.99
 
 

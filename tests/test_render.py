@@ -7,6 +7,7 @@ compiled extension (imported by ``rmp_gym/__init__.py``) has been built.
 from __future__ import annotations
 
 import importlib.util
+import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -53,10 +54,41 @@ def _changed_pixels(a: np.ndarray, b: np.ndarray) -> int:
     return int((np.abs(a.astype(int) - b.astype(int)).sum(axis=2) > 30).sum())
 
 
+# Loads render.py by path in a fresh interpreter in which the package cannot be
+# imported: it fails if the renderer imports rmp_gym (whose __init__ needs the compiled
+# extension), which this module's own load could not show, the package being importable
+# here.
+_WITHOUT_PACKAGE = """
+import importlib.abc, importlib.util, sys
+
+class NoPackage(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name == "rmp_gym" or name.startswith("rmp_gym."):
+            raise ImportError(f"blocked: {name}")
+        return None
+
+sys.meta_path.insert(0, NoPackage())
+spec = importlib.util.spec_from_file_location("render_by_path", sys.argv[1])
+module = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(module)
+upright = [[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]]
+eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+frame = module.RMPRenderer(width=64, height=64).render(0.35, upright, eye, [0.07, 0.05, 0.06])
+assert frame.shape == (64, 64, 3), frame.shape
+assert not [m for m in sys.modules if m == "rmp_gym" or m.startswith("rmp_gym.")]
+print("ok")
+"""
+
+
 def test_loaded_by_path_without_package() -> None:
-    assert RENDER_PATH.is_file()
-    assert hasattr(render, "RMPRenderer")
-    assert render.__doc__
+    out = subprocess.run(
+        [sys.executable, "-c", _WITHOUT_PACKAGE, str(RENDER_PATH)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr
 
 
 def test_frame_shape_and_dtype(renderer: Any) -> None:
