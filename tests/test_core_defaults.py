@@ -4,8 +4,11 @@
 
 from __future__ import annotations
 
+import importlib.metadata
 import inspect
 import json
+import re
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -78,3 +81,21 @@ def test_keywords_reach_the_config(name: str) -> None:
         cls(dtt=0.01)
     with pytest.raises(ValueError, match=r"^dt: "):
         cls(dt="0.02")
+
+
+def test_one_version() -> None:
+    """Cargo.toml's workspace version is the one source: the compiled module reports it,
+    the Python package's metadata takes it (``dynamic = ["version"]``), and the
+    citation names it."""
+    root = Path(__file__).resolve().parents[1]
+    # (tomllib is Python 3.11+; the package supports 3.10.)
+    cargo_toml = (root / "Cargo.toml").read_text()
+    found = re.search(r'\[workspace\.package\]\nversion = "([^"]+)"', cargo_toml)
+    assert found is not None
+    cargo = found.group(1)
+    pyproject = (root / "pyproject.toml").read_text()
+    assert 'dynamic = ["version"]' in pyproject
+    assert re.search(r"^version\s*=", pyproject, re.MULTILINE) is None
+    assert rmp_gym.__version__ == cargo
+    assert importlib.metadata.version("rmp-gym") == cargo
+    assert f"\nversion: {cargo}\n" in (root / "CITATION.cff").read_text()
