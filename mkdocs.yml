@@ -22,6 +22,7 @@ nav:
   - Reliability: reliability.md
   - Python API: api.md
   - Rust API: rust.md
+  - Architecture: architecture.md  # ARCHITECTURE.md, brought in by docs/hooks.py
   - Citing: citing.md
 hooks:
   - docs/hooks.py

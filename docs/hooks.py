@@ -3,6 +3,7 @@
 - One page per registered rmp_gym environment id (``scripts/env_docs.py``): its
   description, spaces and the reference of every configuration field, read from the Rust
   sources and the core's defaults at build time, so the page cannot drift from the code.
+- ``architecture.md``: the repository's ``ARCHITECTURE.md``, one source for both.
 - ``rustdoc/``: the output of ``cargo doc --no-deps -p rmp_core`` (run here if
   ``target/doc/rmp_core`` is missing), so that the Rust API page can link to it.
 """
@@ -35,6 +36,8 @@ def on_files(files: Files, config: Any) -> Files:
     for env_id in env_docs.env_ids():
         page = env_docs.env_page(env_id, src)
         files.append(File.generated(config, env_docs.page_name(env_id), content=page))
+    arch = (ROOT / "ARCHITECTURE.md").read_text(encoding="utf-8")
+    files.append(File.generated(config, "architecture.md", content=arch))
     doc = ROOT / "target" / "doc"
     if not (doc / "rmp_core" / "index.html").exists():
         subprocess.run(["cargo", "doc", "--no-deps", "-p", "rmp_core"], cwd=ROOT, check=True)
