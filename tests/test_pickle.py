@@ -5,15 +5,14 @@ sends env factories to worker processes, matches SyncVectorEnv."""
 from __future__ import annotations
 
 import copy
-import multiprocessing
 import pickle
-import sys
 from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import start_method
 from gymnasium.vector import AsyncVectorEnv, SyncVectorEnv
 
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
@@ -150,21 +149,13 @@ def test_rendering_env_pickles() -> None:
     np.testing.assert_array_equal(clone.render(), env.render())
 
 
-def _start_method() -> str:
-    # fork is quick, but from Python 3.12 on forking a multi-threaded process warns
-    # (an error here); spawn always works.
-    if sys.version_info < (3, 12) and "fork" in multiprocessing.get_all_start_methods():
-        return "fork"
-    return "spawn"
-
-
 def test_async_vector_env_matches_sync() -> None:
     n, steps = 3, 40
 
     def make() -> gym.Env:
         return gym.make("rmp_gym:RMPBalance-v0", max_episode_steps=MAX_STEPS, **CONFIG)
 
-    async_env = AsyncVectorEnv([make] * n, context=_start_method())
+    async_env = AsyncVectorEnv([make] * n, context=start_method())
     try:
         sync_env = SyncVectorEnv([make] * n)
         obs_a, _ = async_env.reset(seed=8)

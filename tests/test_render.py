@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from conftest import changed_pixels
 
 RENDER_PATH = Path(__file__).resolve().parents[1] / "rmp_gym" / "python" / "rmp_gym" / "render.py"
 
@@ -48,10 +49,6 @@ R_PL = rotation([1.0, -1.0, 1.0], np.pi / 8)
 @pytest.fixture(scope="module")
 def renderer() -> Any:
     return render.RMPRenderer()
-
-
-def _changed_pixels(a: np.ndarray, b: np.ndarray) -> int:
-    return int((np.abs(a.astype(int) - b.astype(int)).sum(axis=2) > 30).sum())
 
 
 # Loads render.py by path in a fresh interpreter in which the package cannot be
@@ -110,21 +107,21 @@ def test_custom_size(width: int, height: int) -> None:
 def test_upright_differs_from_tilted(renderer: Any) -> None:
     upright = renderer.render(0.35, E2, R_PL, S_E)
     tilted = renderer.render(0.35, rotation([1.0, -0.3, 0.0], np.radians(45)) @ E2, R_PL, S_E)
-    assert _changed_pixels(upright, tilted) > 2000
+    assert changed_pixels(upright, tilted) > 2000
 
 
 def test_masses_move_the_picture(renderer: Any) -> None:
     a = renderer.render(0.35, E2, R_PL, S_E)
     b = renderer.render(0.35, E2, R_PL, np.array([0.13, 0.02, 0.10]))
-    assert _changed_pixels(a, b) > 300
+    assert changed_pixels(a, b) > 300
 
 
 def test_pma_attitude_and_leg_length_move_the_picture(renderer: Any) -> None:
     a = renderer.render(0.35, E2, R_PL, S_E)
     b = renderer.render(0.35, E2, rotation([0.0, 0.0, 1.0], 0.7) @ R_PL, S_E)
     c = renderer.render(0.45, E2, R_PL, S_E)
-    assert _changed_pixels(a, b) > 300
-    assert _changed_pixels(a, c) > 300
+    assert changed_pixels(a, b) > 300
+    assert changed_pixels(a, c) > 300
 
 
 def test_deterministic(renderer: Any) -> None:
@@ -172,7 +169,7 @@ def test_tilt_bar_follows_tilt(renderer: Any) -> None:
     a = renderer.render(0.35, E2, R_PL, S_E, tilt_deg=10.0)
     b = renderer.render(0.35, E2, R_PL, S_E, tilt_deg=60.0)
     top = slice(0, 40)
-    assert _changed_pixels(a[top], b[top]) > 100
+    assert changed_pixels(a[top], b[top]) > 100
     # Without the bar, the tilt argument changes nothing.
     quiet = render.RMPRenderer(show_tilt_bar=False)
     np.testing.assert_array_equal(

@@ -8,6 +8,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from conftest import changed_pixels
 
 from rmp_gym import RMPBalanceVectorEnv, physics
 from rmp_gym.sb3 import RMPVecEnv
@@ -21,10 +22,6 @@ def _check_frame(frame: object) -> np.ndarray:
     assert frame.shape == (480, 480, 3)
     assert frame.dtype == np.uint8
     return frame
-
-
-def _changed_pixels(a: np.ndarray, b: np.ndarray) -> int:
-    return int((np.abs(a.astype(int) - b.astype(int)).sum(axis=2) > 30).sum())
 
 
 def test_rgb_array_frames() -> None:
@@ -46,7 +43,7 @@ def test_frame_shows_the_tilt() -> None:
     np.testing.assert_array_equal(env.render(), upright)
     env.reset(options={"state": physics.paper_initial_state()})  # tilted by 48.6°
     tilted = _check_frame(env.render())
-    assert _changed_pixels(upright, tilted) > 1000
+    assert changed_pixels(upright, tilted) > 1000
     env.reset(options={"state": UPRIGHT})
     np.testing.assert_array_equal(env.render(), upright)
 
@@ -65,7 +62,7 @@ def test_vector_env_frames() -> None:
     assert isinstance(frames, tuple) and len(frames) == 3
     for f in frames:
         _check_frame(f)
-    assert _changed_pixels(frames[0], frames[1]) > 0  # different starts
+    assert changed_pixels(frames[0], frames[1]) > 0  # different starts
 
 
 def test_sb3_images() -> None:
