@@ -21,7 +21,7 @@ lint:
 	RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --workspace -q
 	$(PY) -m ruff check .
 	$(PY) -m ruff format --check .
-	$(PY) -m mypy rmp_gym/python/rmp_gym
+	$(PY) -m mypy
 
 test-fast:
 	cargo test --release -q -p rmp_core --lib

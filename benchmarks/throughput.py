@@ -529,7 +529,7 @@ def target_rows(
         v = lookup(results, CORE, threads, n)
         per = "per core, 1 thread" if threads == 1 else "2 threads"
         target = f"Rust batch ≥ {goal:,} env-steps/s ({per}, N = {n})"
-        add(target, v and f"{v:,.0f}", bool(v and v >= goal))
+        add(target, f"{v:,.0f}" if v else None, bool(v and v >= goal))
     for threads in (1, 2):
         v, c = lookup(results, VECTOR, threads, n), lookup(results, CORE, threads, n)
         target = f"{VECTOR} step within 10 % of the Rust batch step ({threads} thr, N = {n})"
@@ -562,9 +562,13 @@ def target_rows(
     for peer, factor in (("numpy peer", 15), ("MuJoCo rollout", 40)):
         v = lookup(results, peer, 1, n)
         target = f"Rust batch ≥ {factor}× the {peer} per core (1 thread, N = {n})"
-        add(target, v and c and f"{c / v:.1f}×", bool(v and c and c >= factor * v))
+        add(target, f"{c / v:.1f}×" if v and c else None, bool(v and c and c >= factor * v))
     v = lookup(results, "gymnasium.make RMPBalance-v0", 1, 1)
-    add("single gymnasium.make env ≥ 80,000 steps/s", v and f"{v:,.0f}", bool(v and v >= 80_000))
+    add(
+        "single gymnasium.make env ≥ 80,000 steps/s",
+        f"{v:,.0f}" if v else None,
+        bool(v and v >= 80_000),
+    )
     for target in ("zero allocations per step and reset", "≤ 512 B of state per env"):
         rows.append((target, "checked by test no_alloc (rmp_core/tests/no_alloc.rs)", "by test"))
     return rows
@@ -709,9 +713,11 @@ def main(argv: list[str] | None = None) -> None:
     }
     kernels: list[tuple[str, Rates]] = []
     for kernel, raw_rates in measure_together(kernel_steps, repeats, args.min_time).items():
-        rates = stats(raw_rates)
-        kernels.append((kernel, rates))
-        print(f"kernel {kernel:21s} threads=1 N={KERNEL_N:6d}: {rates[0]:12,.0f} env-steps/s")
+        kernel_rates = stats(raw_rates)
+        kernels.append((kernel, kernel_rates))
+        print(
+            f"kernel {kernel:21s} threads=1 N={KERNEL_N:6d}: {kernel_rates[0]:12,.0f} env-steps/s"
+        )
     ppo = ppo_fps(args.ppo_steps // (4 if args.quick else 1), 16)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -128,7 +128,9 @@ def _matching_brace(text: str, open_at: int) -> int:
 
 
 def _split_args(s: str) -> list[str]:
-    out, depth, cur = [], 0, []
+    out: list[str] = []
+    cur: list[str] = []
+    depth = 0
     for ch in s:
         if ch in "([{":
             depth += 1

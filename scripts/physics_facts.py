@@ -208,7 +208,7 @@ def second_rest_state() -> dict[str, Any]:
     }
 
 
-def env_starts(num_envs: int = 100_000, seed: int = 0) -> dict[str, Any]:
+def env_starts(num_envs: int = 100_000, seed: int = 0) -> dict[float, dict[str, float]]:
     """The two-DOF ankle env's starts: the largest V, and the Cardan branch
     (``cos α = R_L[1, 1] > 0``, ``cos β = R_L[0, 0] < 0``) they lie on."""
     import gymnasium as gym

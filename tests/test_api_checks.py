@@ -198,7 +198,7 @@ def test_models_construct_and_step(model: str) -> None:
     for _ in range(20):
         obs, reward, terminated, _, info = env.step(expert(obs))
         assert env.observation_space.contains(obs)
-        assert 0.0 <= reward <= 1.0
+        assert 0.0 <= float(reward) <= 1.0
         assert not terminated, info["reason"]
     assert set(info) == {"tilt_deg", "lyapunov", "energy", "is_success", "reason", "reward_terms"}
     if model == "fixed_masses":

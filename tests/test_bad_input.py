@@ -6,6 +6,7 @@ produce NaN."""
 from __future__ import annotations
 
 import copy
+import functools
 import re
 from collections import Counter
 from collections.abc import Callable
@@ -140,7 +141,7 @@ def test_reset_leg_length_out_of_range() -> None:
         x = physics.paper_initial_state()
         x.rho = rho
         assert_rejected_without_change(
-            env, lambda x=x: env.reset(options={"state": x}), "state.rho"
+            env, functools.partial(env.reset, options={"state": x}), "state.rho"
         )
     x = physics.paper_initial_state()
     x.s = np.array([0.05, p["s_max"] + 0.01, 0.05])
@@ -151,7 +152,7 @@ def test_reset_malformed_state() -> None:
     env = _made_env()
     for bad in (np.zeros(31), {"rho": 0.35, "rho_ddot": 0.0}, {"rho_dot": 0.0}):
         assert_rejected_without_change(
-            env, lambda bad=bad: env.reset(options={"state": bad}), "state", then_step=True
+            env, functools.partial(env.reset, options={"state": bad}), "state", then_step=True
         )
     x = physics.paper_initial_state().to_array()
     x[12] = np.inf

@@ -15,6 +15,8 @@ paper's start; the tolerances are 64 ε relative. A transposed ``R_PL`` differs 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -48,9 +50,7 @@ def _states(rng: np.random.Generator, n: int) -> list[physics.State]:
     return out
 
 
-def _mujoco_com_inertia(
-    model: mujoco.MjModel, state: physics.State
-) -> tuple[np.ndarray, np.ndarray, float]:
+def _mujoco_com_inertia(model: Any, state: physics.State) -> tuple[np.ndarray, np.ndarray, float]:
     data = mujoco.MjData(model)
     data.qpos[:], data.qvel[:] = mr.qpos_qvel_from_state(model, state.to_array())
     mujoco.mj_forward(model, data)

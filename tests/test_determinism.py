@@ -161,6 +161,7 @@ def test_batch_split_does_not_matter(name: str) -> None:
     for i in range(8):
         env = gym.make("RMPBalance-v0", max_episode_steps=MAX_STEPS, **cfg)
         obs, _ = env.reset(seed=SEED + i)
+        reward: Any
         np.testing.assert_array_equal(obs, whole["obs"][0, i])
         done = False
         for t, a in enumerate(actions[:, i]):

@@ -84,7 +84,7 @@ def test_env_made_directly_truncates_as_documented() -> None:
     # Rebuilt from the reported configuration: the same length.
     venv = RMPVecEnv(1, seed=0, **RMPBalanceEnv(max_episode_steps=40).config)
     expert = Theorem1Policy(venv)
-    obs = venv.reset()
+    obs: Any = venv.reset()
     for t in range(1, 41):
         obs, _, dones, infos = venv.step(expert.predict(obs)[0])
         assert dones[0] == (t == 40)

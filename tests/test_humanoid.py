@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -42,11 +43,11 @@ HELD_OUT_SEED = 3_000_000
 MIN_SUCCESS = 0.99
 
 
-def _model(name: str) -> mujoco.MjModel:
+def _model(name: str) -> Any:
     return mujoco.MjModel.from_xml_path(humanoid.gymnasium_asset(name))
 
 
-def _mujoco_crb(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _mujoco_crb(model: Any, qpos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """MuJoCo's own composite inertia of the (single) root subtree about its CoM."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
@@ -59,7 +60,7 @@ def _mujoco_crb(model: mujoco.MjModel, qpos: np.ndarray) -> tuple[np.ndarray, np
     return inertia, data.subtree_com[roots[0]].copy()
 
 
-def _arms_motion(model: mujoco.MjModel, n: int = 101) -> np.ndarray:
+def _arms_motion(model: Any, n: int = 101) -> np.ndarray:
     q = humanoid.arms_motion(model, n)
     assert q.shape == (n, model.nq)
     return q

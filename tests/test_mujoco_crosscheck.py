@@ -201,10 +201,10 @@ def test_passive_swing_agrees() -> None:
     x0, every, duration = _swing_start(), 0.01, 2.0
     u = np.zeros(7)
     u[0] = -M_TOTAL * P["g"]
-    core = [x0]
+    path = [x0]
     for _ in range(round(duration / every)):
-        core.append(physics.step(core[-1], u, every, substeps=100).to_array())
-    core = np.array(core)
+        path.append(physics.step(path[-1], u, every, substeps=100).to_array())
+    core = np.array(path)
     fine, asym = _passive(1e-4, x0, u, duration, every)
     coarse, _ = _passive(2e-4, x0, u, duration, every)
     d_fine, d_coarse = _differences(fine, core), _differences(coarse, core)
@@ -220,11 +220,11 @@ def test_theorem1_closed_loop_agrees() -> None:
     """From the paper's start, each simulator computes Theorem 1's input from its own state
     every 1 ms and holds it (zero-order hold) over the interval."""
     x0, hold, duration = physics.paper_initial_state().to_array(), 1e-3, 3.0
-    core, core_u = [x0], []
+    path, core_u = [x0], []
     for _ in range(round(duration / hold)):
-        core_u.append(_law(core[-1]))
-        core.append(physics.step(core[-1], core_u[-1], hold, substeps=10).to_array())
-    core = np.array(core)
+        core_u.append(_law(path[-1]))
+        path.append(physics.step(path[-1], core_u[-1], hold, substeps=10).to_array())
+    core = np.array(path)
     fine, fine_u = mr.closed_loop(mr.make_model(timestep=1e-4), x0, _law, duration, hold)
     coarse, _ = mr.closed_loop(mr.make_model(timestep=2e-4), x0, _law, duration, hold)
     d_fine, d_coarse = _differences(fine, core), _differences(coarse, core)

@@ -5,6 +5,7 @@ The equilibrium classification and Proposition 2's rates, against the linearisat
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 import pytest
@@ -65,8 +66,10 @@ def test_theorem1_and_inputs(states: np.ndarray) -> None:
         np.testing.assert_array_equal(inputs[i], np.concatenate([[f1], t1, s1]))
     # One row of inputs per state, or one input for all.
     for u in (inputs, inputs[0]):
-        stepped = physics.step(states, u, 0.01, substeps=2)
-        power = physics.power(states, u)
+        # A batch in, arrays out (the single-state annotations say State and float).
+        stepped: Any = physics.step(states, u, 0.01, substeps=2)
+        power: Any = physics.power(states, u)
+        dx: Any
         dx, torque = physics.derivative(
             states,
             *(np.column_stack([u[..., 0]]) if u.ndim == 2 else u[:1], u[..., 1:4], u[..., 4:7]),

@@ -42,6 +42,7 @@ def test_normalisation_is_vecnormalizes(policy: policies.ShippedPolicy) -> None:
     venv = RMPVecEnv(num_envs=4, seed=0)
     vn = VecNormalize.load(str(policies.POLICY_DIR / f"{NAME}_vecnormalize.pkl"), venv)
     obs = venv.reset()
+    assert policy.normalizer is not None
     np.testing.assert_allclose(policy.normalizer(obs), vn.normalize_obs(obs), rtol=1e-6, atol=1e-6)
     want, _ = policy.model.predict(vn.normalize_obs(obs), deterministic=True)
     got, _ = policy.predict(obs, deterministic=True)

@@ -382,8 +382,8 @@ def test_two_dof_ankle_stays_on_its_joint_over_a_long_pushed_episode() -> None:
             x = physics.State.from_array(env.unwrapped.state)
             beta = np.arctan2(x.r_l[0, 2], x.r_l[0, 0])
             n = np.array([-np.sin(beta), 0.0, np.cos(beta)])
-            worst_r12 = max(worst_r12, abs(x.r_l[0, 1]))
-            worst_n_omega = max(worst_n_omega, abs(n @ x.omega_l))
+            worst_r12 = max(worst_r12, float(abs(x.r_l[0, 1])))
+            worst_n_omega = max(worst_n_omega, float(abs(n @ x.omega_l)))
     # Round-off of one projection (a few ulps of unit-size entries), not accumulated.
     assert worst_r12 < 1e-14 and worst_n_omega < 1e-14, (worst_r12, worst_n_omega)
     env.reset(options={"state": env.unwrapped.state})  # accepted

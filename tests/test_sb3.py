@@ -4,8 +4,6 @@ SB3's conventions, seeding reproduces, and SubprocVecEnv of Gymnasium envs works
 
 from __future__ import annotations
 
-import multiprocessing
-import sys
 from typing import Any
 
 import gymnasium as gym
@@ -14,6 +12,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
+from conftest import start_method
 from stable_baselines3 import PPO
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import (
@@ -94,7 +93,7 @@ def test_expert_finds_config_through_wrappers() -> None:
 def test_infos(full: bool) -> None:
     venv = RMPVecEnv(num_envs=16, seed=4, max_episode_steps=25, full_infos=full)
     expert = Theorem1Policy(venv)
-    obs = venv.reset()
+    obs: Any = venv.reset()
     assert len(venv.reset_infos) == 16
     rng = np.random.default_rng(0)
     wild = np.zeros(16, dtype=bool)
@@ -201,7 +200,7 @@ def test_is_success_of_the_final_state() -> None:
     """When an episode ends, is_success describes its final state."""
     venv = RMPVecEnv(num_envs=4, seed=0, max_episode_steps=EPISODE)
     expert = Theorem1Policy(venv)
-    obs = venv.reset()
+    obs: Any = venv.reset()
     for _ in range(EPISODE):
         obs, _, dones, infos = venv.step(expert(obs))
     assert dones.all()
@@ -241,21 +240,13 @@ def test_vecenv_protocol() -> None:
     venv.close()
 
 
-def _start_method() -> str:
-    # fork is quick, but from Python 3.12 on forking a multi-threaded process warns
-    # (an error here); spawn always works.
-    if sys.version_info < (3, 12) and "fork" in multiprocessing.get_all_start_methods():
-        return "fork"
-    return "spawn"
-
-
 def _make_env(max_episode_steps: int) -> Any:
     return lambda: gym.make("rmp_gym:RMPBalance-v0", max_episode_steps=max_episode_steps)
 
 
 def test_subproc_vec_env_of_gymnasium_envs() -> None:
     n, steps = 2, 30
-    sub = SubprocVecEnv([_make_env(12)] * n, start_method=_start_method())
+    sub = SubprocVecEnv([_make_env(12)] * n, start_method=start_method())
     try:
         dummy = DummyVecEnv([_make_env(12)] * n)
         native = RMPVecEnv(num_envs=n, seed=5, max_episode_steps=12)

@@ -69,7 +69,7 @@ def test_sb3_bad_state_option_changes_nothing_and_is_not_kept() -> None:
     bad[0] = 5.0  # ρ beyond ρ_max
     rejected(venv, lambda: venv.set_options([{}, {"state": bad}, {}]), ValueError, "state.rho")
     rejected(venv, lambda: venv.set_options({"stat": bad}), ValueError, "stat")
-    rejected(venv, lambda: venv.set_options([1, {}, {}]), TypeError, "options")
+    rejected(venv, lambda: venv.set_options([1, {}, {}]), TypeError, "options")  # type: ignore[list-item]
     rejected(venv, lambda: venv.set_options([{}, {}]), ValueError, "options")
     venv.reset()  # no bad option stayed behind
     good = physics.paper_initial_state().to_array()

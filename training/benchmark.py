@@ -318,7 +318,7 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
 
     rho_e, s_e = cfg["targets"]["rho_e"], np.asarray(cfg["targets"]["s_e"])
     fig, axes = plt.subplots(4, 2, figsize=(12, 12), sharex=True)
-    panels = [
+    panels: list[tuple[str, Any]] = [
         ("ρ − ρ_e (m)  [Fig. 5]", lambda x, u: x[:, 0] - rho_e),
         ("tilt Φ (deg)  [Fig. 6]", None),
         ("ρ̇ (m/s)  [Fig. 7]", lambda x, u: x[:, 1]),
@@ -517,6 +517,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         for name in ("theorem1_paper", "ppo", "theorem1_tuned", *SHIPPED_METHODS):
             if name in policies:
                 _, rec = run_episodes(policies[name], {}, 1, args.seed, True, 1, record=True)
+                assert rec is not None  # record=True
                 records[name] = rec
         time_plots(records, make_config(), out / "time_plots.png")
         envelope_plot(env_rows, out / "envelope.png")

@@ -92,7 +92,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
         return ep.success.astype(float), ep.ret / 1000.0
 
     for method, seeds in runs.items():
-        rows = {}
+        rows: dict[Any, dict[str, dict[str, float]]] = {}
         for seed, run_dir in sorted(seeds.items()):
             pol = run_policy(run_dir)
             over = env_overrides(run_dir)
@@ -102,7 +102,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                 rows[seed][cond] = {"success": float(s.mean()), "return": float(r.mean())}
             print(method, seed, {c: rows[seed][c]["success"] for c in conditions}, flush=True)
         scores["methods"][method] = {"kind": "learned", "runs": rows}
-    controllers = {"theorem1_paper": Theorem1Policy}
+    controllers: dict[str, Any] = {"theorem1_paper": Theorem1Policy}
     gains = tuned_gains()
     if gains is not None:
         controllers[BASELINE] = lambda env: Theorem1Policy(env, gains=gains)

@@ -246,9 +246,8 @@ def sweep(args: argparse.Namespace) -> int:
     results = tuner.fit()
     failed = 0
     print(f"\n{'method':<28} {'seed':>4} {'env steps':>10} {'success':>8} {'wall s':>7}  status")
-    for r in sorted(
-        results, key=lambda r: (r.config["trial"]["method"], r.config["trial"]["seed"])
-    ):
+    grid: list[Any] = [results[i] for i in range(len(results))]  # ResultGrid: no __iter__ type
+    for r in sorted(grid, key=lambda r: (r.config["trial"]["method"], r.config["trial"]["seed"])):
         t, m = r.config["trial"], r.metrics or {}
         if r.error is not None or not m.get("finished"):
             failed += 1

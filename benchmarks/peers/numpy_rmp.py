@@ -282,7 +282,7 @@ def _tmatvec(a: F64, v: F64) -> F64:
 
 def _solve(a: F64, b: F64) -> F64:
     """Batched ``A x = b`` (numpy ≥ 2 wants ``b`` as a stack of columns)."""
-    return np.linalg.solve(a, b[..., None])[..., 0]
+    return np.asarray(np.linalg.solve(a, b[..., None])[..., 0], dtype=np.float64)
 
 
 def derivative(
