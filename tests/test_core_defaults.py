@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import importlib.metadata
 import inspect
-import json
 import re
 from pathlib import Path
 
@@ -16,13 +15,13 @@ import pytest
 
 import rmp_gym
 import rmp_gym.config
-from rmp_gym import _rmp_gym, physics
+from rmp_gym import physics
 from rmp_gym.envs.base import CONFIG_FIELDS
 from rmp_gym.sb3 import RMPVecEnv
 
 
 def test_state_defaults_are_the_core_targets_at_rest() -> None:
-    _, _, targets, _ = (json.loads(s) for s in _rmp_gym.defaults_json())
+    targets = rmp_gym.Targets().to_dict()
     x = physics.State(rho=0.3)
     np.testing.assert_array_equal(x.r_l, targets["e2"])
     np.testing.assert_array_equal(x.s, targets["s_e"])
@@ -37,7 +36,7 @@ def test_state_defaults_are_the_core_targets_at_rest() -> None:
 
 def test_registered_episode_lengths_are_the_presets() -> None:
     for env_id, preset in rmp_gym.TASKS.items():
-        steps = json.loads(_rmp_gym.preset_json(preset))["max_episode_steps"]
+        steps = rmp_gym.EnvConfig.preset(preset).max_episode_steps
         assert gym.spec(env_id).max_episode_steps == steps
 
 
@@ -59,15 +58,18 @@ def test_signature_lists_every_config_field(name: str) -> None:
     task = rmp_gym.preset_config(preset)
     params = inspect.signature(cls).parameters
     keywords = [p for p in params.values() if p.kind is inspect.Parameter.KEYWORD_ONLY]
-    assert [p.name for p in keywords] == list(rmp_gym.default_config())
+    # `config` (a whole EnvConfig or dict), then one keyword per field.
+    assert [p.name for p in keywords] == ["config", *rmp_gym.default_config()]
     assert list(CONFIG_FIELDS) == list(rmp_gym.default_config())
     for p in keywords:
         assert p.annotation != inspect.Parameter.empty, p.name
-        want = None if isinstance(task[p.name], dict) else task[p.name]
-        assert p.default == want, p.name
+        assert p.default is None, p.name  # None: the task's default (or config's)
+    if name in ("RMPBalanceEnv", "RMPSwingUpEnv"):  # the table shows the task's values
+        doc = cls.__doc__ or ""
+        for field, value in task.items():
+            if not isinstance(value, dict):
+                assert f"| ``{field}`` | " in doc and f"``{value!r}``" in doc, field
     assert list(params.values())[-1].kind is inspect.Parameter.VAR_KEYWORD
-    if name in ("RMPBalanceEnv", "RMPSwingUpEnv"):  # the vector envs refer to these
-        assert "| ``residual`` |" in (cls.__doc__ or "")
 
 
 @pytest.mark.parametrize("name", CONSTRUCTORS)
@@ -79,8 +81,14 @@ def test_keywords_reach_the_config(name: str) -> None:
     assert rmp_gym.config.thaw(cls().config) == rmp_gym.preset_config(preset)
     with pytest.raises(ValueError, match=r"^dtt: unknown field `dtt`, expected one of `model`"):
         cls(dtt=0.01)
-    with pytest.raises(ValueError, match=r"^dt: "):
+    with pytest.raises((TypeError, ValueError), match=r"^dt: "):
         cls(dt="0.02")
+    # config= a whole EnvConfig, with a field on top.
+    typed = rmp_gym.EnvConfig.preset(preset, dt=0.01)
+    env = cls(config=typed, max_episode_steps=30)
+    assert rmp_gym.config.thaw(env.config) == rmp_gym.preset_config(
+        preset, dt=0.01, max_episode_steps=30
+    )
 
 
 def test_one_version() -> None:

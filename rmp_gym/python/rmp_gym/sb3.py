@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import default_config, dumps, make_config
+from rmp_gym.config import EnvConfig, dumps, make_config
 from rmp_gym.envs._core_backed import PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
@@ -65,9 +65,6 @@ from rmp_gym.envs.checks import (
 )
 
 __all__ = ["RMPVecEnv", "StepInfos"]
-
-_DEFAULTS = default_config()
-"""The core's default task: the defaults the constructor's signature shows."""
 
 
 class _Running(dict):  # type: ignore[type-arg]
@@ -180,19 +177,20 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         render_options: Mapping[str, Any] | None = None,
         full_infos: bool = False,
         *,
-        model: str = _DEFAULTS["model"],
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
         params: Mapping[str, Any] | None = None,
         targets: Mapping[str, Any] | None = None,
-        integrator: str = _DEFAULTS["integrator"],
-        dt: float = _DEFAULTS["dt"],
-        substeps: int = _DEFAULTS["substeps"],
-        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
-        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
         action: Mapping[str, Any] | None = None,
         start: Mapping[str, Any] | None = None,
         randomization: Mapping[str, Any] | None = None,
         pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        obs_noise_std: float | None = None,
         reward: Mapping[str, Any] | None = None,
         success: Mapping[str, Any] | None = None,
         gains: Mapping[str, Any] | None = None,

@@ -13,7 +13,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps
+from rmp_gym.config import EnvConfig
 
 if TYPE_CHECKING:
     from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
@@ -32,9 +32,9 @@ def reason_strings(codes: NDArray[np.uint8]) -> NDArray[np.object_]:
     return _REASON_ARRAY[codes]
 
 
-def spaces_for(config: Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
+def spaces_for(config: EnvConfig | Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
     """Observation and action spaces of a configuration."""
-    lo, hi = _rmp_gym.observation_bounds(dumps(dict(config)))
+    lo, hi = _rmp_gym.observation_bounds(config)
     obs = spaces.Box(lo, hi, dtype=np.float32)
     act = spaces.Box(-1.0, 1.0, (_rmp_gym.ACT_DIM,), dtype=np.float32)
     return obs, act
@@ -115,10 +115,12 @@ core's fields)."""
 
 
 def config_keywords(given: Mapping[str, Any], unknown: Mapping[str, Any]) -> dict[str, Any]:
-    """The configuration a constructor was given: each ``EnvConfig`` keyword of its
-    ``locals()`` that is not ``None`` (``None``: the task's default), then any ``unknown``
-    keyword, which :func:`rmp_gym.make_config` refuses naming it."""
-    out = {k: given[k] for k in CONFIG_FIELDS if given.get(k) is not None}
+    """The configuration a constructor was given: ``config`` (a whole ``EnvConfig`` or
+    dict) and each ``EnvConfig`` keyword of its ``locals()`` that is not ``None``
+    (``None``: the task's default, or ``config``'s), then any ``unknown`` keyword, which
+    the ``EnvConfig`` refuses naming it."""
+    names = ("config", *CONFIG_FIELDS)
+    out = {k: given[k] for k in names if given.get(k) is not None}
     out.update(unknown)
     return out
 

@@ -124,7 +124,7 @@ from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from rmp_gym.config import preset_config
+from rmp_gym.config import EnvConfig, preset_config
 from rmp_gym.envs.base import config_keywords, with_keyword_table
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
 
@@ -137,6 +137,12 @@ _DEFAULTS = preset_config(PRESET)
 """This task's defaults: those the constructors' signatures show."""
 
 
+def _preset(config: dict[str, Any]) -> EnvConfig:
+    """The task's configuration with an env's keywords merged in (``config=`` a whole
+    ``EnvConfig`` or dict, then the fields)."""
+    return EnvConfig.preset(PRESET, config.pop("config", None), **config)
+
+
 class RMPSwingUpEnv(RMPBalanceEnv):
     __doc__ = with_keyword_table(__doc__, _DEFAULTS)
 
@@ -145,19 +151,20 @@ class RMPSwingUpEnv(RMPBalanceEnv):
         render_mode: str | None = None,
         render_options: Mapping[str, Any] | None = None,
         *,
-        model: str = _DEFAULTS["model"],
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
         params: Mapping[str, Any] | None = None,
         targets: Mapping[str, Any] | None = None,
-        integrator: str = _DEFAULTS["integrator"],
-        dt: float = _DEFAULTS["dt"],
-        substeps: int = _DEFAULTS["substeps"],
-        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
-        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
         action: Mapping[str, Any] | None = None,
         start: Mapping[str, Any] | None = None,
         randomization: Mapping[str, Any] | None = None,
         pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        obs_noise_std: float | None = None,
         reward: Mapping[str, Any] | None = None,
         success: Mapping[str, Any] | None = None,
         gains: Mapping[str, Any] | None = None,
@@ -166,9 +173,7 @@ class RMPSwingUpEnv(RMPBalanceEnv):
     ) -> None:
         config = config_keywords(locals(), unknown)
         super().__init__(
-            render_mode=render_mode,
-            render_options=render_options,
-            **preset_config(PRESET, config),
+            render_mode=render_mode, render_options=render_options, config=_preset(config)
         )
 
 
@@ -184,19 +189,20 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
         render_options: Mapping[str, Any] | None = None,
         threads: int = 1,
         *,
-        model: str = _DEFAULTS["model"],
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
         params: Mapping[str, Any] | None = None,
         targets: Mapping[str, Any] | None = None,
-        integrator: str = _DEFAULTS["integrator"],
-        dt: float = _DEFAULTS["dt"],
-        substeps: int = _DEFAULTS["substeps"],
-        max_episode_steps: int = _DEFAULTS["max_episode_steps"],
-        terminate_on_fall: bool = _DEFAULTS["terminate_on_fall"],
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
         action: Mapping[str, Any] | None = None,
         start: Mapping[str, Any] | None = None,
         randomization: Mapping[str, Any] | None = None,
         pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float = _DEFAULTS["obs_noise_std"],
+        obs_noise_std: float | None = None,
         reward: Mapping[str, Any] | None = None,
         success: Mapping[str, Any] | None = None,
         gains: Mapping[str, Any] | None = None,
@@ -210,5 +216,5 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
             autoreset_mode=autoreset_mode,
             render_options=render_options,
             threads=threads,
-            **preset_config(PRESET, config),
+            config=_preset(config),
         )
