@@ -27,6 +27,7 @@ import platform
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -51,23 +52,27 @@ def cases() -> list[Case]:
     out: list[Case] = []
     for given, s in (("State", x), ("flat array", x.to_array())):
         out += [
-            ("energy", given, "none", lambda s=s: physics.energy(s)),
-            ("energy", given, "dict", lambda s=s: physics.energy(s, params={"m_l": 0.9})),
-            ("energy", given, "typed", lambda s=s: physics.energy(s, params=typed_p)),
-            ("lyapunov", given, "none", lambda s=s: physics.lyapunov(s)),
+            ("energy", given, "none", partial(physics.energy, s)),
+            ("energy", given, "dict", partial(physics.energy, s, params={"m_l": 0.9})),
+            ("energy", given, "typed", partial(physics.energy, s, params=typed_p)),
+            ("lyapunov", given, "none", partial(physics.lyapunov, s)),
             (
                 "lyapunov",
                 given,
                 "dict",
-                lambda s=s: physics.lyapunov(
-                    s, params={"m_l": 0.9}, gains={"k": 1.0}, targets={"rho_e": 0.36}
+                partial(
+                    physics.lyapunov,
+                    s,
+                    params={"m_l": 0.9},
+                    gains={"k": 1.0},
+                    targets={"rho_e": 0.36},
                 ),
             ),
             (
                 "lyapunov",
                 given,
                 "typed",
-                lambda s=s: physics.lyapunov(s, params=typed_p, gains=typed_g, targets=typed_t),
+                partial(physics.lyapunov, s, params=typed_p, gains=typed_g, targets=typed_t),
             ),
         ]
     return out

@@ -33,6 +33,7 @@ from rmp_gym.config import (
 )
 from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPSwingUpVectorEnv
 from rmp_gym.experts import Theorem1Policy
+from rmp_gym.physics import actions_to_inputs
 
 from rmp_gym import conditions, policies  # isort: skip  (they use the names above)
 
@@ -48,6 +49,7 @@ __all__ = [
     "Targets",
     "Theorem1Policy",
     "__version__",
+    "actions_to_inputs",
     "conditions",
     "default_config",
     "make_config",
@@ -71,7 +73,7 @@ if ENV_ID not in registry:
         id=ENV_ID,
         entry_point="rmp_gym.envs:RMPBalanceEnv",
         vector_entry_point="rmp_gym.envs:RMPBalanceVectorEnv",
-        max_episode_steps=1000,
+        max_episode_steps=preset_config(TASKS[ENV_ID])["max_episode_steps"],
     )
 
 if SWINGUP_ID not in registry:

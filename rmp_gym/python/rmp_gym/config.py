@@ -65,7 +65,7 @@ class FrozenDict(dict):  # type: ignore[type-arg]
     def __deepcopy__(self, memo: dict[int, Any]) -> dict[str, Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
-    def copy(self) -> dict[str, Any]:  # type: ignore[override]
+    def copy(self) -> dict[str, Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -81,7 +81,7 @@ class FrozenList(list):  # type: ignore[type-arg]
     def __deepcopy__(self, memo: dict[int, Any]) -> list[Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
-    def copy(self) -> list[Any]:  # type: ignore[override]
+    def copy(self) -> list[Any]:
         return thaw(self)  # type: ignore[no-any-return]
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -113,7 +113,7 @@ def _merge(base: dict[str, Any], overrides: Any, field: str = "") -> dict[str, A
     dict (``TypeError`` naming it otherwise)."""
     if not isinstance(overrides, Mapping):
         raise TypeError(f"{field or 'config'}: expected a dict, got {type(overrides).__name__}")
-    out = thaw(base)
+    out: dict[str, Any] = thaw(base)
     for key, value in overrides.items():
         path = f"{field}.{key}" if field else str(key)
         out[key] = _merge(out[key], value, path) if isinstance(out.get(key), dict) else value

@@ -37,11 +37,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym._rmp_gym import Gains, Params, Targets
+from rmp_gym._rmp_gym import EnvConfig, Gains, Params, Targets
 
 __all__ = [
     "STATE_SLICES",
     "State",
+    "actions_to_inputs",
     "centroidal_inertia",
     "classify_equilibrium",
     "closed_loop",
@@ -68,19 +69,25 @@ GainsLike = Gains | Mapping[str, Any] | None
 TargetsLike = Targets | Mapping[str, Any] | None
 """Targets as a :class:`~rmp_gym.Targets` or a dict of overrides (``None``: the paper's)."""
 
+_TARGETS = Targets().to_dict()
+"""The core's default targets: a ``State``'s attitude and proof-mass positions default to
+them (upright, ``R_L = e2``, with the masses at ``s_e``)."""
+
 
 @dataclass
 class State:
     """The RMP state ``(ρ, ρ̇, R_L, Ω_L, R_PL, Ω_PL, s, ṡ)``; ``Ω_L`` in {L}, ``Ω_PL``
-    and ``s`` in {P}. ``to_array`` gives the flat 32-value layout of the core."""
+    and ``s`` in {P}. ``to_array`` gives the flat 32-value layout of the core. Every field
+    but ``rho`` defaults to the core's target at rest: ``r_l`` the upright ``e2``, ``r_pl``
+    the identity, ``s`` the masses' ``s_e``, the rates zero."""
 
     rho: float
     rho_dot: float = 0.0
-    r_l: NDArray[np.float64] = field(default_factory=lambda: np.diag([-1.0, 1.0, -1.0]))
+    r_l: NDArray[np.float64] = field(default_factory=lambda: np.array(_TARGETS["e2"]))
     omega_l: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
     r_pl: NDArray[np.float64] = field(default_factory=lambda: np.eye(3))
     omega_pl: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
-    s: NDArray[np.float64] = field(default_factory=lambda: np.array([0.0735, 0.0525, 0.0588]))
+    s: NDArray[np.float64] = field(default_factory=lambda: np.array(_TARGETS["s_e"]))
     s_dot: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
 
     def to_array(self) -> NDArray[np.float64]:
@@ -533,3 +540,43 @@ def proposition2_rates(
     if isinstance(rho_e, bool) or not isinstance(rho_e, int | float | np.floating):
         raise TypeError(f"rho_e: expected a real number, got {type(rho_e).__name__}")
     return np.array(_rmp_gym.proposition2_rates(float(rho_e), params))
+
+
+def actions_to_inputs(
+    actions: ArrayLike,
+    config: EnvConfig | Mapping[str, Any] | None = None,
+    **overrides: Any,
+) -> NDArray[np.float64]:
+    """The physical inputs ``[f_L, τ_L (3), u_s (3)]`` that actions of the box
+    ``[-1, 1]^7`` command under an env configuration's actuator limits (``action``):
+    ``f_L = f_min + (a_0 + 1)/2 (f_max − f_min)``, ``τ_L,i = a_i τ_max,i``,
+    ``u_s,i = a_{3+i} u_max,i``, after clipping to the box, as the envs apply them (the
+    core's ``env::action::action_to_input``, bit for bit). ``actions``: 7 values or an
+    ``(N, 7)`` batch of floats (rounded to float32, as the envs take them, after clipping a
+    wider float; a non-finite value is a ``ValueError``); ``config`` and ``overrides``: an
+    env configuration (an :class:`rmp_gym.EnvConfig` or a dict, ``env.unwrapped.config``
+    say), merged into the defaults as by ``EnvConfig(config, **overrides)``. Returns
+    float64 values of the same shape; the input of episodes with
+    ``randomization.actuator_frac`` differs by that episode's draw.
+
+    Example::
+
+        >>> physics.actions_to_inputs(np.zeros(7))  # f_L mid-range, no torque or force
+        array([27.5,  0. ,  0. ,  0. ,  0. ,  0. ,  0. ])
+    """
+    a = np.asarray(actions)
+    if a.dtype.kind != "f":
+        raise ValueError(f"actions: expected a floating-point array, got dtype {a.dtype}")
+    single = a.ndim == 1
+    if a.shape[-1:] != (_rmp_gym.ACT_DIM,) or a.ndim not in (1, 2):
+        raise ValueError(f"actions: expected shape (7,) or (N, 7), got {a.shape}")
+    if a.dtype.itemsize > 4:
+        if not np.all(np.isfinite(a)):
+            raise ValueError("actions: contains a non-finite value")
+        a = np.clip(a, -1.0, 1.0)
+    batch = np.ascontiguousarray(a.reshape(-1, _rmp_gym.ACT_DIM), dtype=np.float32)
+    full = config if isinstance(config, EnvConfig) and not overrides else None
+    if full is None:
+        full = EnvConfig(config, **overrides)
+    u = _rmp_gym.actions_to_inputs(batch, full)
+    return u[0] if single else u

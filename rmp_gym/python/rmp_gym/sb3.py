@@ -35,9 +35,9 @@ Example::
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from copy import deepcopy
-from typing import Any
+from typing import Any, SupportsIndex
 
 import gymnasium as gym
 import numpy as np
@@ -45,11 +45,12 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import dumps, make_config
+from rmp_gym.config import EnvConfig, dumps, make_config
+from rmp_gym.envs._core_backed import PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     REASONS,
-    PerEnvAccess,
+    config_keywords,
     random_seed,
     reason_strings,
     render_fps,
@@ -103,7 +104,7 @@ class StepInfos(list):  # type: ignore[type-arg]
     def _materialised(self) -> list[dict[str, Any]]:
         return [self._at(i) for i in range(len(self))]
 
-    def __getitem__(self, index: Any) -> Any:  # type: ignore[override]
+    def __getitem__(self, index: Any) -> Any:
         if isinstance(index, slice):
             return [self._at(i) for i in range(len(self))[index]]
         n = len(self)
@@ -128,13 +129,13 @@ class StepInfos(list):  # type: ignore[type-arg]
         list.pop(self, i)
         return d
 
-    def __add__(self, other: Any) -> list[Any]:  # type: ignore[override]
+    def __add__(self, other: Any) -> list[Any]:
         return self._materialised() + list(other)
 
     def __radd__(self, other: Any) -> list[Any]:
         return list(other) + self._materialised()
 
-    def __mul__(self, k: Any) -> list[Any]:  # type: ignore[override]
+    def __mul__(self, k: SupportsIndex) -> list[Any]:
         return self._materialised() * k
 
     __rmul__ = __mul__
@@ -159,7 +160,8 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         ``lyapunov``, ``energy``, ``is_success``, ``reason``, ``TimeLimit.truncated``), not
         only the ended envs' (default ``False``: see the module; the same quantities are
         always in :attr:`step_infos`).
-    :param config: any ``EnvConfig`` field (see :class:`rmp_gym.RMPBalanceEnv`).
+    :param model: ... ``residual``: the ``EnvConfig`` fields, keyword-only, as
+        :class:`rmp_gym.RMPBalanceEnv`'s (its table; ``None``: the default).
 
     ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
     the given states at the next ``reset()``; the options are validated when set
@@ -172,10 +174,30 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         seed: int | None = None,
         threads: int = 1,
         render_mode: str | None = None,
-        render_options: dict[str, Any] | None = None,
+        render_options: Mapping[str, Any] | None = None,
         full_infos: bool = False,
-        **config: Any,
+        *,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float | None = None,
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         num_envs = check_count(num_envs, "num_envs")
         if not isinstance(full_infos, bool):
             raise TypeError(f"full_infos: expected a bool, got {type(full_infos).__name__}")
@@ -247,16 +269,10 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         self._apply_pending()
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
         obs, info = self._core.reset(seeds, None)
-        for i, x in enumerate(states):
-            if x is not None:
-                obs_i, info_i = self._core.reset_to_state(i, x)
-                obs[i] = obs_i[i]
-                for key in info:
-                    if key == "reward_terms":
-                        for name in info[key]:
-                            info[key][name][i] = info_i[key][name][i]
-                    else:
-                        info[key][i] = info_i[key][i]
+        given = [i for i, x in enumerate(states) if x is not None]
+        if given:
+            rows = np.stack([x for x in states if x is not None])
+            obs, info = self._core.reset_to_states(given, rows)
         self.reset_infos = self._infos(info, None)
         self._core_info = info
         self._reset_seeds()

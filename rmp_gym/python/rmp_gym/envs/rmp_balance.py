@@ -125,6 +125,7 @@ be ints. For stable-baselines3 use ``rmp_gym.sb3.RMPVecEnv``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -135,17 +136,18 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import EnvConfig, env_config
+from rmp_gym.config import EnvConfig, default_config, env_config
+from rmp_gym.envs._core_backed import CoreBacked, PerEnvAccess
 from rmp_gym.envs.base import (
     INFO_KEYS,
     NO_LIMIT,
     REASONS,
-    CoreBacked,
-    PerEnvAccess,
+    config_keywords,
     random_seed,
     reason_strings,
     render_fps,
     spaces_for,
+    with_keyword_table,
 )
 from rmp_gym.envs.checks import (
     check_actions,
@@ -157,6 +159,9 @@ from rmp_gym.envs.checks import (
 )
 
 __all__ = ["RMPBalanceEnv", "RMPBalanceVectorEnv", "autoreset_mode_of", "vector_infos"]
+
+_DEFAULTS = default_config()
+"""The core's default task: the defaults the constructors' signatures show."""
 
 # Gymnasium's AutoresetMode values are "NextStep", ...; the core's names are snake_case.
 _CORE_MODES = {
@@ -178,16 +183,36 @@ def autoreset_mode_of(mode: AutoresetMode | str) -> AutoresetMode:
 
 
 class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacked):
-    __doc__ = __doc__
+    __doc__ = with_keyword_table(__doc__, _DEFAULTS)
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(
         self,
         render_mode: str | None = None,
-        render_options: dict[str, Any] | None = None,
-        **config: Any,
+        render_options: Mapping[str, Any] | None = None,
+        *,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float | None = None,
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
@@ -204,7 +229,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
     # own `max_episode_steps=N`, or none for -1) and sets `spec` right after building it:
     # from then on the TimeLimit alone truncates, so that `make`'s argument is obeyed.
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> EnvSpec | None:
         return self.__dict__.get("_spec")
 
@@ -259,13 +284,13 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         obs, reward, terminated, truncated, info = self._core.step(a)
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(info)
 
-    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override]
+    def render(self) -> NDArray[np.uint8] | None:
         return self._render_env(0)
 
     @property
     def state(self) -> NDArray[np.float64]:
         """The current state, flat (see :mod:`rmp_gym.physics`)."""
-        return self._core.states()[0]
+        return self._state_of(0)
 
     @staticmethod
     def _info(info: dict[str, Any]) -> dict[str, Any]:
@@ -310,6 +335,9 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
     ``i`` (of the envs reset), every row validated before anything changes. Any other
     key is refused.
 
+    The configuration keywords (``model`` ... ``residual``, keyword-only) are
+    :class:`RMPBalanceEnv`'s (see its table).
+
     ``call``, ``get_attr`` and ``set_attr`` behave as ``SyncVectorEnv``'s over single
     envs: ``get_attr("state")`` gives each env's state, ``call("set_config", ...)``
     changes the task (see :meth:`set_config`), and attributes of the whole batch
@@ -327,10 +355,30 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
-        render_options: dict[str, Any] | None = None,
+        render_options: Mapping[str, Any] | None = None,
         threads: int = 1,
-        **config: Any,
+        *,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float | None = None,
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         mode = autoreset_mode_of(autoreset_mode)
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
@@ -391,8 +439,8 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         if states is not None:
             # As the single env: from given states the generators are only reseeded
             # (if asked), and then draw the observation noise.
-            for i in np.flatnonzero(selected):
-                obs, info = self._core.reset_to_state(int(i), states[i])
+            idx = np.flatnonzero(selected)
+            obs, info = self._core.reset_to_states(idx.tolist(), np.ascontiguousarray(states[idx]))
         return obs, vector_infos(info)
 
     def step(
@@ -422,7 +470,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         # The core computes rewards in float32; Gymnasium's vector envs return float64.
         return obs, reward.astype(np.float64), terminated, truncated, infos
 
-    def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override]
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         if self.render_mode is None:
             self._render_env(0)  # warns
             return None

@@ -119,17 +119,22 @@ ankle, and the tilt bar stops at 90°.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from gymnasium.vector import AutoresetMode
 
-from rmp_gym.config import EnvConfig
+from rmp_gym.config import EnvConfig, preset_config
+from rmp_gym.envs.base import config_keywords, with_keyword_table
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
 
 __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
 
 #: The core's name of this task's configuration (``EnvConfig::preset``).
 PRESET = "swing_up"
+
+_DEFAULTS = preset_config(PRESET)
+"""This task's defaults: those the constructors' signatures show."""
 
 
 def _preset(config: dict[str, Any]) -> EnvConfig:
@@ -139,10 +144,37 @@ def _preset(config: dict[str, Any]) -> EnvConfig:
 
 
 class RMPSwingUpEnv(RMPBalanceEnv):
-    __doc__ = __doc__
+    __doc__ = with_keyword_table(__doc__, _DEFAULTS)
 
-    def __init__(self, render_mode: str | None = None, **config: Any) -> None:
-        super().__init__(render_mode=render_mode, config=_preset(config))
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        render_options: Mapping[str, Any] | None = None,
+        *,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float | None = None,
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
+    ) -> None:
+        config = config_keywords(locals(), unknown)
+        super().__init__(
+            render_mode=render_mode, render_options=render_options, config=_preset(config)
+        )
 
 
 class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
@@ -154,13 +186,35 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
         num_envs: int = 1,
         render_mode: str | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        render_options: Mapping[str, Any] | None = None,
         threads: int = 1,
-        **config: Any,
+        *,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        model: str | None = None,
+        params: Mapping[str, Any] | None = None,
+        targets: Mapping[str, Any] | None = None,
+        integrator: str | None = None,
+        dt: float | None = None,
+        substeps: int | None = None,
+        max_episode_steps: int | None = None,
+        terminate_on_fall: bool | None = None,
+        action: Mapping[str, Any] | None = None,
+        start: Mapping[str, Any] | None = None,
+        randomization: Mapping[str, Any] | None = None,
+        pushes: Mapping[str, Any] | None = None,
+        obs_noise_std: float | None = None,
+        reward: Mapping[str, Any] | None = None,
+        success: Mapping[str, Any] | None = None,
+        gains: Mapping[str, Any] | None = None,
+        residual: Mapping[str, Any] | None = None,
+        **unknown: Any,
     ) -> None:
+        config = config_keywords(locals(), unknown)
         super().__init__(
             num_envs=num_envs,
             render_mode=render_mode,
             autoreset_mode=autoreset_mode,
+            render_options=render_options,
             threads=threads,
             config=_preset(config),
         )
