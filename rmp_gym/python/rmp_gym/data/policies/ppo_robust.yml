@@ -39,9 +39,11 @@ env_kwargs: &id001
   reward:
     tilt: 0.4
     action_rate: 0.1
+    tilt_scale_deg: 30.0
+    rho_scale: 0.02
 config:
   n_envs: 256
-  n_timesteps: 2000000
+  n_timesteps: 10000000
   policy: MlpPolicy
   normalize:
     norm_obs: true
@@ -56,4 +58,4 @@ rmp_gym_version: 0.1.0
 python: 3.11.7
 torch: 2.15.0+cu132
 command: python -m training.train --config training/configs/ppo_robust.yml --seed
-  1 --timesteps 2000000 --run-dir runs/seeds/ppo_robust_seed1
+  1 --torch-threads 1 --no-progress --run-dir /tmp/runs/seeds/ppo_robust_seed1
