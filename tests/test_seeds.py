@@ -63,3 +63,18 @@ def test_report_from_scores(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> 
 def test_median_seed_is_not_the_best() -> None:
     learned = [[0.1, 0.1], [0.9, 0.9], [0.5, 0.5]]
     assert seeds.median_seed(_scores(learned, learned), "ppo_x") == 2
+
+
+def test_report_is_repeatable(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The main job rebuilds the tables from the kept scores: the bootstrap intervals must
+    come out the same whatever NumPy's global generator did before (rliable draws from it,
+    not from the ``random_state`` it is given)."""
+    monkeypatch.setattr(seeds, "RESULTS", tmp_path)
+    monkeypatch.setattr(seeds, "SCORES", tmp_path / "scores.json")
+    learned = [[1.0, 0.1], [0.9, 0.2], [0.95, 0.0], [1.0, 0.1], [0.8, 0.3]]
+    baseline = [[0.5, 0.9], [0.6, 0.8], [0.5, 0.9], [0.4, 1.0], [0.5, 0.9]]
+    (tmp_path / "scores.json").write_text(json.dumps(_scores(learned, baseline)))
+    np.random.seed(1)  # noqa: NPY002
+    first = seeds.report(reps=200)
+    np.random.seed(2)  # noqa: NPY002
+    assert seeds.report(reps=200) == first

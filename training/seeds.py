@@ -157,6 +157,10 @@ def _report(reps: int) -> str:
     conds = scores["conditions"]
     success, ret = matrices(scores, "success"), matrices(scores, "return")
     rng = np.random.RandomState(0)
+    # rliable's StratifiedBootstrap.update_indices draws from NumPy's global generator,
+    # not from random_state (rliable 1.2): seed it too, so that the main job rebuilds the
+    # same intervals from the same scores.
+    np.random.seed(0)  # noqa: NPY002
 
     def iqm(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_iqm(x)])
