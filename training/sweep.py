@@ -26,7 +26,7 @@ On an existing Ray cluster (``ray start --head`` on one node, ``ray start --addr
 HEAD:6379`` on the others, each with rmp-gym and its ``train`` and ``sweep`` extras
 installed), from the repository root of a node::
 
-    python -m training.sweep --address auto --runs /shared/runs --configs ...
+    python -m training.sweep --address auto --runs /mnt/nfs/runs --configs ...
 
 ``--address`` ships this repository's ``training`` package to the workers (Ray's
 ``runtime_env`` ``working_dir``, without .venv, target, runs and .git); ``--runs`` (and
