@@ -15,7 +15,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv
 from rmp_gym.physics import STATE_SLICES
 
-NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate"]
+NAMES = ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate", "success"]
 # The reward is rounded to float32; the terms are the float64 values it was rounded from.
 F32_HALF_ULP = 2.0**-24
 
@@ -40,6 +40,12 @@ def numpy_terms(
         a = a[:4]
     motion = (rho_dot / 0.5) ** 2 + omega_l @ omega_l + omega_pl @ omega_pl / 4 + 4 * s_dot @ s_dot
     ds = np.sum((s - np.asarray(t["s_e"])) ** 2) / w["s_scale"] ** 2
+    crit = config["success"]
+    balanced = (
+        np.degrees(tilt) <= crit["tilt_deg"]
+        and np.linalg.norm(omega_l) <= crit["omega_l"]
+        and abs(rho - t["rho_e"]) <= crit["rho_error"]
+    )
     return {
         "alive": 1.0,
         "tilt": -w["tilt"] * min(1.0, tilt / (np.pi / 2)),
@@ -48,12 +54,15 @@ def numpy_terms(
         "velocity": -w["velocity"] * min(1.0, motion),
         "effort": -w["effort"] * min(1.0, float(a @ a) / 7),
         "action_rate": rate,
+        "success": 0.0 if balanced else -w["success"],
     }
 
 
 @pytest.mark.parametrize("model", ["full", "fixed_masses", "two_dof_ankle"])
 def test_single_env_terms_sum_to_reward(model: str) -> None:
-    env = RMPBalanceEnv(model=model, reward={"tilt": 0.3, "effort": 0.25, "action_rate": 0.1})
+    env = RMPBalanceEnv(
+        model=model, reward={"tilt": 0.25, "effort": 0.25, "action_rate": 0.1, "success": 0.05}
+    )
     _, info = env.reset(seed=3)
     prev = None
     assert info["reward_terms"] == dict.fromkeys(NAMES, 0.0)
@@ -77,6 +86,30 @@ def test_single_env_terms_sum_to_reward(model: str) -> None:
             env.reset()
             prev = None
     assert seen == 200
+
+
+def test_success_term_charges_the_steps_outside_the_success_set() -> None:
+    """``reward.success``: −w at each step whose state fails the success test and 0 at one
+    that passes it, so the expert, which settles, meets both; off, it is 0 throughout."""
+    from rmp_gym import Theorem1Policy
+
+    w = 0.3
+    on = RMPBalanceVectorEnv(2, reward={"tilt": 0.2, "success": w}, autoreset_mode="disabled")
+    off = RMPBalanceVectorEnv(2, reward={"tilt": 0.2}, autoreset_mode="disabled")
+    expert = Theorem1Policy(on)
+    obs, _ = on.reset(seed=4)
+    off.reset(seed=4)
+    seen = set()
+    for _ in range(500):
+        a = expert(obs)
+        obs, r_on, *_, info = on.step(a)
+        _, r_off, *_, info_off = off.step(a)
+        want = np.where(info["is_success"], 0.0, -w)
+        np.testing.assert_array_equal(info["reward_terms"]["success"], want)
+        np.testing.assert_array_equal(info_off["reward_terms"]["success"], 0.0)
+        np.testing.assert_allclose(r_on - r_off, want, atol=2 * F32_HALF_ULP)
+        seen |= set(info["is_success"].tolist())
+    assert seen == {False, True}
 
 
 def test_fixed_masses_proof_mass_actions_cost_nothing() -> None:

@@ -1,10 +1,11 @@
 //! The options of a robust training distribution: actuator limits drawn per episode
 //! (`randomization.actuator_frac`) and the action-rate term of the reward
-//! (`reward.action_rate`). Both leave every other configuration's draws and rewards as
+//! (`reward.action_rate`), and the success term (`reward.success`). All leave every other configuration's draws and rewards as
 //! they were.
 
 use rmp_core::env::{
     ACT_DIM, AutoresetMode, BatchEnv, DomainRandomization, EnvConfig, RewardWeights, action_rate_cost,
+    is_success,
 };
 
 fn limits_config(frac: f64) -> EnvConfig {
@@ -103,6 +104,38 @@ fn action_rate_term_charges_the_change_of_action() {
 }
 
 #[test]
+fn success_term_charges_the_steps_that_fail_the_success_test() {
+    let w = RewardWeights { tilt: 0.2, ..RewardWeights::default() };
+    let with = EnvConfig { reward: RewardWeights { success: 0.3, ..w }, ..EnvConfig::default() };
+    let without = EnvConfig { reward: w, ..EnvConfig::default() };
+    // From the upright target itself, at rest: balanced, then pushed out of it.
+    let x = with.targets.equilibrium();
+    let mut a = BatchEnv::new(with, 1, 3, AutoresetMode::NextStep, 1).unwrap();
+    let mut b = BatchEnv::new(without, 1, 3, AutoresetMode::NextStep, 1).unwrap();
+    a.reset_to_state(0, &x).unwrap();
+    b.reset_to_state(0, &x).unwrap();
+    let mut seen = [false; 2];
+    for k in 0..40 {
+        let push = if k < 20 { 0.0 } else { 1.0 };
+        let act = [0.0, push, 0.0, 0.0, 0.0, 0.0, 0.0];
+        a.step(&act).unwrap();
+        b.step(&act).unwrap();
+        assert_eq!(a.state(0), b.state(0), "the term changes no dynamics");
+        let out = &a.outputs()[0];
+        let want = if is_success(&with, &a.state(0)) { 0.0 } else { -0.3 };
+        assert_eq!(out.info.reward_terms.success, want, "step {k}");
+        assert_eq!(b.outputs()[0].info.reward_terms.success, 0.0);
+        let gap = f64::from(out.reward) - f64::from(b.outputs()[0].reward);
+        assert!((gap - want).abs() < 1e-6, "step {k}: {gap} vs {want}");
+        seen[usize::from(want == 0.0)] = true;
+        if out.terminated {
+            break;
+        }
+    }
+    assert_eq!(seen, [true, true], "both inside and outside the success set");
+}
+
+#[test]
 fn bounds_of_the_new_fields() {
     for bad in [-0.1, 0.51, f64::NAN] {
         let err = limits_config(bad).validate().unwrap_err().to_string();
@@ -113,6 +146,11 @@ fn bounds_of_the_new_fields() {
         ..EnvConfig::default()
     };
     assert!(neg.validate().unwrap_err().to_string().contains("reward.action_rate"));
+    let neg = EnvConfig {
+        reward: RewardWeights { success: -0.1, ..RewardWeights::default() },
+        ..EnvConfig::default()
+    };
+    assert!(neg.validate().unwrap_err().to_string().contains("reward.success"));
     // The default weights already sum to 1: the rate's weight must come from another.
     let over = EnvConfig {
         reward: RewardWeights { action_rate: 0.1, ..RewardWeights::default() },

@@ -76,6 +76,7 @@ pub(crate) fn limit_reason(config: &EnvConfig, x: &State) -> Termination {
 /// * leg length `c = min(1, ((ρ − ρ_e)/rho_scale)²)`,
 /// * proof masses `c = min(1, ‖s − s_e‖² / s_scale²)`,
 /// * motion `c = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)`,
+/// * success `c = 0` where the state passes the success test ([`is_success`]), 1 elsewhere,
 /// * effort `c = ‖a‖²/7` for the clipped action `a ∈ [-1, 1]^7`; with
 ///   [`Model::FixedMasses`] the proof-mass components `a_4..a_6` (which move nothing)
 ///   cost nothing, so `c = (a_0² + … + a_3²)/7`, what the same leg and ankle actions
@@ -96,7 +97,7 @@ pub(crate) fn reward_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32;
 
 /// The reward's terms (`info["reward_terms"]`): the constant `alive = 1` and, for each
 /// weight of [`crate::env::RewardWeights`], its contribution `−w_k c_k ≤ 0`, so that the
-/// reward is their sum, `r = alive + tilt + rho + s + velocity + effort + action_rate`, as Gymnasium's
+/// reward is their sum, `r = alive + tilt + rho + s + velocity + effort + action_rate + success`, as Gymnasium's
 /// MuJoCo envs report `reward_survive`, `reward_ctrl`, ... A step that reports no reward
 /// (a reset, a non-finite step) has all terms zero ([`RewardTerms::ZERO`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -119,22 +120,34 @@ pub struct RewardTerms {
     /// has no memory of the previous action).
     #[serde(default)]
     pub action_rate: f64,
+    /// `−w_success c_success`: `−w_success` at a step whose state fails the success test,
+    /// 0 at one that passes it.
+    #[serde(default)]
+    pub success: f64,
 }
 
 impl RewardTerms {
     /// Number of terms.
-    pub const COUNT: usize = 7;
+    pub const COUNT: usize = 8;
     /// The terms' names, in the order of [`RewardTerms::values`].
     pub const NAMES: [&'static str; Self::COUNT] =
-        ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate"];
+        ["alive", "tilt", "rho", "s", "velocity", "effort", "action_rate", "success"];
     /// All terms zero: no reward.
-    pub const ZERO: Self =
-        Self { alive: 0.0, tilt: 0.0, rho: 0.0, s: 0.0, velocity: 0.0, effort: 0.0, action_rate: 0.0 };
+    pub const ZERO: Self = Self {
+        alive: 0.0,
+        tilt: 0.0,
+        rho: 0.0,
+        s: 0.0,
+        velocity: 0.0,
+        effort: 0.0,
+        action_rate: 0.0,
+        success: 0.0,
+    };
 
     /// The terms in the order of [`RewardTerms::NAMES`].
     #[inline]
     pub fn values(&self) -> [f64; Self::COUNT] {
-        [self.alive, self.tilt, self.rho, self.s, self.velocity, self.effort, self.action_rate]
+        [self.alive, self.tilt, self.rho, self.s, self.velocity, self.effort, self.action_rate, self.success]
     }
 
     /// The reward: the terms summed from the left, in the order of
@@ -167,6 +180,7 @@ pub fn reward_terms(config: &EnvConfig, x: &State, action: &[f32; 7]) -> RewardT
 pub(crate) fn reward_terms_at(config: &EnvConfig, x: &State, tilt: f64, action: &[f32; 7]) -> RewardTerms {
     let w = &config.reward;
     let t = &config.targets;
+    let balanced = w.success == 0.0 || success_at(config, x, tilt);
     let tilt = (tilt / w.tilt_scale_deg.to_radians()).min(1.0);
     let dr = (x.rho - t.rho_e) / w.rho_scale;
     let ds = (x.s - t.s_e).norm_squared() / (w.s_scale * w.s_scale);
@@ -185,6 +199,8 @@ pub(crate) fn reward_terms_at(config: &EnvConfig, x: &State, tilt: f64, action: 
         velocity: -(w.velocity * motion.min(1.0)),
         effort: -(w.effort * effort.min(1.0)),
         action_rate: 0.0,
+        // No test at all where the term is off (the default): the step costs what it did.
+        success: if balanced { 0.0 } else { -w.success },
     }
 }
 

@@ -144,6 +144,11 @@ pub struct RewardWeights {
     /// actions of consecutive steps; none at an episode's first step): 0 by default, a
     /// cost of chatter when set.
     pub action_rate: f64,
+    /// Weight of the success term: a cost of 1 at every step whose state fails the
+    /// episode's success test ([`SuccessCriteria`]: tilt, `‖Ω_L‖` and `|ρ − ρ_e|`), 0 inside
+    /// it. 0 by default; when set, the reward pays for what the benchmark counts, at every
+    /// step rather than at the last one only.
+    pub success: f64,
     /// Scale of the leg-length error (m).
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
@@ -162,6 +167,7 @@ impl Default for RewardWeights {
             velocity: 0.15,
             effort: 0.15,
             action_rate: 0.0,
+            success: 0.0,
             rho_scale: 0.05,
             s_scale: 0.03,
             tilt_scale_deg: 90.0,
@@ -440,10 +446,11 @@ impl EnvConfig {
             ("reward.velocity", r.velocity),
             ("reward.effort", r.effort),
             ("reward.action_rate", r.action_rate),
+            ("reward.success", r.success),
         ] {
             nonneg(f, v)?;
         }
-        if r.tilt + r.rho + r.s + r.velocity + r.effort + r.action_rate > 1.0 + 1e-12 {
+        if r.tilt + r.rho + r.s + r.velocity + r.effort + r.action_rate + r.success > 1.0 + 1e-12 {
             return Err(RmpError::Invalid {
                 field: "reward".into(),
                 why: "weights must sum to at most 1 (reward in [0, 1])".into(),

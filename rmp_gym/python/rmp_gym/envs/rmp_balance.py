@@ -47,7 +47,10 @@ shape fits every model, but ``a_4..a_6`` move nothing and cost nothing (see Rewa
 ``c_s = min(1, ‖s−s_e‖²/0.03²)``,
 ``c_motion = min(1, (ρ̇/0.5)² + ‖Ω_L‖² + ‖Ω_PL/2‖² + ‖ṡ/0.5‖²)``,
 ``c_effort = ‖a‖²/7`` (``model="fixed_masses"``: ``(a_0² + … + a_3²)/7``, the proof-mass
-actions being free). The heading does not enter. Weights: ``reward`` keyword. The single
+actions being free). The heading does not enter. Weights: ``reward`` keyword; two more
+terms are off by default: ``action_rate`` (``w min(1, ‖a_k − a_{k−1}‖²/7)``, chatter) and
+``success`` (``w`` at each step whose state fails the success test of ``info["is_success"]``,
+0 at one that passes it). The single
 env returns a Python ``float``; the vector envs return float64 arrays, as Gymnasium's
 ``SyncVectorEnv`` (the core computes in float32, so the values are float32 numbers).
 
@@ -78,7 +81,8 @@ then still reports the task's own value (1000), not ``N``, which only the wrappe
 ‖Ω_L‖ ≤ 0.1 rad/s, |ρ − ρ_e| ≤ 0.02 m), ``reason``, and ``reward_terms``, a dict of the
 reward's terms that sum to it, as Gymnasium's MuJoCo envs report ``reward_ctrl``:
 ``alive`` (the constant 1) and, per ``reward`` weight, its contribution ``−w_k c_k``:
-``tilt``, ``rho``, ``s``, ``velocity`` (the motion cost) and ``effort``. They are
+``tilt``, ``rho``, ``s``, ``velocity`` (the motion cost), ``effort``, ``action_rate`` and
+``success``. They are
 float64, computed by the core with the reward: ``sum(info["reward_terms"].values())``
 is the reward before its rounding to float32 (within 2⁻²⁴ of the returned reward).
 After a reset (no reward yet) every term is 0. The vector envs give a dict of arrays
