@@ -122,7 +122,7 @@ fn success_term_charges_the_steps_that_fail_the_success_test() {
         b.step(&act).unwrap();
         assert_eq!(a.state(0), b.state(0), "the term changes no dynamics");
         let out = &a.outputs()[0];
-        let want = if is_success(&with, &a.state(0)) { 0.0 } else { -0.3 };
+        let want = if is_success(&with, a.state(0)) { 0.0 } else { -0.3 };
         assert_eq!(out.info.reward_terms.success, want, "step {k}");
         assert_eq!(b.outputs()[0].info.reward_terms.success, 0.0);
         let gap = f64::from(out.reward) - f64::from(b.outputs()[0].reward);
