@@ -36,7 +36,7 @@ def test_fields_are_reported_and_rebuild_the_env() -> None:
 @pytest.mark.parametrize(
     ("kw", "field"),
     [
-        ({"randomization": {"actuator_frac": 0.7}}, "randomization.actuator_frac"),
+        ({"randomization": {"actuator_frac": 0.95}}, "randomization.actuator_frac"),
         ({"reward": {"tilt": 0.4, "action_rate": -0.1}}, "reward.action_rate"),
         ({"reward": {"action_rate": 0.1}}, "reward"),  # the weights would sum past 1
     ],

@@ -137,7 +137,7 @@ fn success_term_charges_the_steps_that_fail_the_success_test() {
 
 #[test]
 fn bounds_of_the_new_fields() {
-    for bad in [-0.1, 0.51, f64::NAN] {
+    for bad in [-0.1, 0.91, f64::NAN] {
         let err = limits_config(bad).validate().unwrap_err().to_string();
         assert!(err.contains("randomization.actuator_frac"), "{bad}: {err}");
     }

@@ -110,8 +110,10 @@ pub struct DomainRandomization {
     pub inertia_frac: f64,
     /// The actuator limits of an episode are scaled by `1 − U(0, actuator_frac)`
     /// (dimensionless): every `τ_max,i`, `u_max,i` and the half-range of `f_L` about its
-    /// midpoint; at most 0.5, limits down to half (the benchmark's saturation condition).
-    /// The action box stays `[-1, 1]^7`: an action means less force in a weaker episode.
+    /// midpoint; at most 0.9, limits down to a tenth. At 0.5, limits down to half, the
+    /// benchmark's saturation condition lies at the edge of the distribution; a larger
+    /// fraction puts it inside, so that a policy meets it in training often and not only
+    /// as its worst case. The action box stays `[-1, 1]^7`: an action means less force in a weaker episode.
     pub actuator_frac: f64,
 }
 
@@ -427,7 +429,7 @@ impl EnvConfig {
         }
         error::in_range("randomization.mass_frac", self.randomization.mass_frac, 0.0, 0.9)?;
         error::in_range("randomization.inertia_frac", self.randomization.inertia_frac, 0.0, 0.9)?;
-        error::in_range("randomization.actuator_frac", self.randomization.actuator_frac, 0.0, 0.5)?;
+        error::in_range("randomization.actuator_frac", self.randomization.actuator_frac, 0.0, 0.9)?;
         error::in_range("pushes.probability", self.pushes.probability, 0.0, 1.0)?;
         let [i0, i1] = self.pushes.impulse;
         nonneg("pushes.impulse", i0)?;
