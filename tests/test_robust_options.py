@@ -1,6 +1,7 @@
 """The robust-distribution options from Python: per-episode actuator limits
-(``randomization.actuator_frac``) and the reward's action-rate term
-(``reward.action_rate``) are config fields, reported back, bounded, and rebuilt from the
+(``randomization.actuator_frac``) and observation noise (``randomization.noise_frac``),
+and the reward's action-rate and success terms (``reward.action_rate``,
+``reward.success``) are config fields, reported back, bounded, and rebuilt from the
 reported config; the rate term charges a change of action and nothing else."""
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ from rmp_gym import RMPBalanceVectorEnv
 from rmp_gym.sb3 import RMPVecEnv
 
 ROBUST = {
-    "randomization": {"actuator_frac": 0.5},
-    "reward": {"tilt": 0.4, "action_rate": 0.1},
+    "randomization": {"actuator_frac": 0.5, "noise_frac": 1.0},
+    "obs_noise_std": 0.02,
+    "reward": {"tilt": 0.3, "action_rate": 0.1, "success": 0.1},
 }
 
 
@@ -22,7 +24,9 @@ def test_fields_are_reported_and_rebuild_the_env() -> None:
     cfg = venv.config
     assert cfg["randomization"]["actuator_frac"] == 0.5
     assert cfg["reward"]["action_rate"] == 0.1
-    again = RMPVecEnv(4, seed=0, **{k: dict(v) for k, v in cfg.items() if isinstance(v, dict)})
+    assert cfg["randomization"]["noise_frac"] == 1.0
+    assert cfg["reward"]["success"] == 0.1
+    again = RMPVecEnv(4, seed=0, **cfg)
     a = np.full((4, 7), 0.2, dtype=np.float32)
     venv.reset()
     again.reset()
@@ -37,6 +41,10 @@ def test_fields_are_reported_and_rebuild_the_env() -> None:
     ("kw", "field"),
     [
         ({"randomization": {"actuator_frac": 0.95}}, "randomization.actuator_frac"),
+        ({"randomization": {"noise_frac": 1.5}}, "randomization.noise_frac"),
+        ({"randomization": {"noise_frac": float("nan")}}, "randomization.noise_frac"),
+        ({"reward": {"tilt": 0.4, "success": -0.1}}, "reward.success"),
+        ({"reward": {"success": 0.1}}, "reward"),
         ({"reward": {"tilt": 0.4, "action_rate": -0.1}}, "reward.action_rate"),
         ({"reward": {"action_rate": 0.1}}, "reward"),  # the weights would sum past 1
     ],

@@ -33,16 +33,19 @@ fn batch_lanes_equal_single_envs_bit_for_bit() {
                 max_episode_steps: 60,
                 pushes: Pushes { probability: 0.1, impulse: [0.5, 2.0] },
                 obs_noise_std: 0.01,
-                // With the residual expert, also the per-episode actuator limits and the
-                // action-rate term, which carry the previous action from step to step.
+                // With the residual expert, also the per-episode actuator limits and noise,
+                // the action-rate term, which carries the previous action from step to
+                // step, and the success term.
                 randomization: DomainRandomization {
                     mass_frac: 0.2,
                     inertia_frac: 0.2,
                     actuator_frac: if residual.enabled { 0.5 } else { 0.0 },
+                    noise_frac: if residual.enabled { 1.0 } else { 0.0 },
                 },
                 reward: RewardWeights {
-                    tilt: 0.4,
+                    tilt: if residual.enabled { 0.2 } else { 0.4 },
                     action_rate: if residual.enabled { 0.1 } else { 0.0 },
+                    success: if residual.enabled { 0.2 } else { 0.0 },
                     ..RewardWeights::default()
                 },
                 ..EnvConfig::default()

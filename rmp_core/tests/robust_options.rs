@@ -1,6 +1,7 @@
 //! The options of a robust training distribution: actuator limits drawn per episode
 //! (`randomization.actuator_frac`) and the action-rate term of the reward
-//! (`reward.action_rate`), and the success term (`reward.success`). All leave every other configuration's draws and rewards as
+//! (`reward.action_rate`), observation noise drawn per episode
+//! (`randomization.noise_frac`), and the success term (`reward.success`). All leave every other configuration's draws and rewards as
 //! they were.
 
 use rmp_core::env::{
@@ -136,10 +137,69 @@ fn success_term_charges_the_steps_that_fail_the_success_test() {
 }
 
 #[test]
+fn noise_is_drawn_per_episode_down_to_none() {
+    let sigma = 0.02;
+    let config = EnvConfig {
+        obs_noise_std: sigma,
+        randomization: DomainRandomization { noise_frac: 1.0, ..DomainRandomization::default() },
+        ..EnvConfig::default()
+    };
+    let clean = EnvConfig { obs_noise_std: 0.0, ..config };
+    let n = 64;
+    let mut env = BatchEnv::new(config, n, 2, AutoresetMode::NextStep, 1).unwrap();
+    let mut plain = BatchEnv::new(clean, n, 2, AutoresetMode::NextStep, 1).unwrap();
+    let stds: Vec<f64> = (0..n).map(|i| env.episode_obs_noise_std(i)).collect();
+    let (lo, hi) = stds.iter().fold((1.0f64, 0.0f64), |(l, h), &c| (l.min(c), h.max(c)));
+    assert!(lo >= 0.0 && hi <= sigma, "σ within [0, {sigma}]: {lo} – {hi}");
+    assert!(lo < 0.2 * sigma && hi > 0.8 * sigma, "draws span the range: {lo} – {hi}");
+    // Each env's observations scatter about the clean ones by its own σ: the same
+    // states (noise changes no dynamics), observed with and without noise.
+    let zero = vec![0f32; n * ACT_DIM];
+    let (mut sq, mut count) = (vec![0.0f64; n], vec![0usize; n]);
+    let mut alive = vec![true; n];
+    for _ in 0..20 {
+        env.step(&zero).unwrap();
+        plain.step(&zero).unwrap();
+        for i in 0..n {
+            if !alive[i] {
+                continue;
+            }
+            assert_eq!(env.state(i), plain.state(i));
+            let (a, b) = (&env.outputs()[i].obs, &plain.outputs()[i].obs);
+            // The ρ̇, Ω and ṡ components: far from the box's bounds, so never clipped.
+            for k in [1usize, 11, 12, 13, 23, 24, 25, 29, 30, 31] {
+                sq[i] += (f64::from(a[k]) - f64::from(b[k])).powi(2);
+                count[i] += 1;
+            }
+            // The next episode's start follows draws the noise took: compare no further.
+            alive[i] = !env.outputs()[i].terminated;
+        }
+    }
+    for i in (0..n).filter(|&i| count[i] >= 100) {
+        let est = (sq[i] / count[i] as f64).sqrt();
+        // ≥ 100 draws: the estimate is within ±25 % (≥ 3.5σ of its spread) of the truth.
+        assert!((est - stds[i]).abs() <= 0.25 * stds[i] + 1e-6, "env {i}: {est} vs {}", stds[i]);
+    }
+    assert!(count.iter().filter(|&&c| c >= 100).count() > n / 2, "most envs compared");
+    // Off, a fixed σ: every episode has it, and the draws are those of before.
+    let fixed = EnvConfig { obs_noise_std: sigma, ..EnvConfig::default() };
+    let env = BatchEnv::new(fixed, 4, 2, AutoresetMode::NextStep, 1).unwrap();
+    assert!((0..4).all(|i| env.episode_obs_noise_std(i) == sigma));
+}
+
+#[test]
 fn bounds_of_the_new_fields() {
     for bad in [-0.1, 0.91, f64::NAN] {
         let err = limits_config(bad).validate().unwrap_err().to_string();
         assert!(err.contains("randomization.actuator_frac"), "{bad}: {err}");
+    }
+    for bad in [-0.1, 1.01, f64::NAN] {
+        let c = EnvConfig {
+            randomization: DomainRandomization { noise_frac: bad, ..DomainRandomization::default() },
+            ..EnvConfig::default()
+        };
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains("randomization.noise_frac"), "{bad}: {err}");
     }
     let neg = EnvConfig {
         reward: RewardWeights { action_rate: -0.1, ..RewardWeights::default() },

@@ -101,6 +101,10 @@ impl Snapshot {
                     format!("actuator limit scale {} outside [1 − {lf}, 1]", slot.limit_scale),
                 ));
             }
+            let nf = dr.noise_frac;
+            if !(slot.noise_scale >= 1.0 - nf && slot.noise_scale <= 1.0) {
+                return Err(bad(i, format!("noise scale {} outside [1 − {nf}, 1]", slot.noise_scale)));
+            }
             if slot.prev_action.is_some_and(|a| a.iter().any(|v| !(-1.0..=1.0).contains(v))) {
                 return Err(bad(i, "previous action outside [-1, 1]".into()));
             }
@@ -257,6 +261,12 @@ impl BatchEnv {
         episode_limits(&self.config, self.slots[i].limit_scale)
     }
 
+    /// The observation-noise σ of env `i`'s current episode (`obs_noise_std`, scaled per
+    /// episode by `randomization.noise_frac`).
+    pub fn episode_obs_noise_std(&self, i: usize) -> f64 {
+        self.config.obs_noise_std * self.slots[i].noise_scale
+    }
+
     /// The physical parameters of env `i`'s current episode.
     pub fn episode_params(&self, i: usize) -> Params {
         self.slots[i].params(&self.config.params)
@@ -305,6 +315,7 @@ impl BatchEnv {
         slot.state = *state;
         slot.scales = [1.0; 4];
         slot.limit_scale = 1.0;
+        slot.noise_scale = 1.0;
         start_episode(&self.config, slot, &mut self.outputs[i]);
         Ok(())
     }

@@ -13,8 +13,8 @@ use crate::env::reward::{
 };
 use crate::env::spec::EnvConfig;
 use crate::env::start::{
-    apply_push, episode_limit_scale, episode_scales, sample_push, sample_start, scaled_inertial,
-    scaled_params,
+    apply_push, episode_limit_scale, episode_noise_scale, episode_scales, sample_push, sample_start,
+    scaled_inertial, scaled_params,
 };
 use crate::integrator::rkmk4_step_of;
 use crate::lanes::{Lanes, Real};
@@ -49,6 +49,9 @@ pub(crate) struct Slot {
     /// Scale of this episode's actuator limits (`randomization.actuator_frac`).
     #[serde(default = "one")]
     pub(crate) limit_scale: f64,
+    /// Scale of this episode's observation noise (`randomization.noise_frac`).
+    #[serde(default = "one")]
+    pub(crate) noise_scale: f64,
     /// The clipped applied action of the episode's last step (`None` before its first):
     /// the reference of the action-rate term.
     #[serde(default)]
@@ -72,6 +75,7 @@ impl Slot {
             rng: ChaCha8Rng::seed_from_u64(seed),
             scales: [1.0; 4],
             limit_scale: 1.0,
+            noise_scale: 1.0,
             prev_action: None,
             steps: 0,
             done: false,
@@ -134,12 +138,15 @@ fn info_at(
     }
 }
 
-fn observe(config: &EnvConfig, x: &State, rng: &mut ChaCha8Rng, obs: &mut [f32; OBS_DIM]) {
+/// The observation of `x`, with the episode's noise (σ = `obs_noise_std · noise_scale`).
+fn observe(config: &EnvConfig, x: &State, noise_scale: f64, rng: &mut ChaCha8Rng, obs: &mut [f32; OBS_DIM]) {
     encode(config, x, obs);
     if config.obs_noise_std > 0.0 {
+        // No product at scale 1, so that a fixed σ adds bit for bit as before.
+        let std = if noise_scale == 1.0 { config.obs_noise_std } else { config.obs_noise_std * noise_scale };
         for o in obs.iter_mut() {
             let n: f64 = rng.sample(StandardNormal);
-            *o += (config.obs_noise_std * n) as f32;
+            *o += (std * n) as f32;
         }
     }
     // Keep observations inside the box: noise can push rotation entries past ±1.
@@ -153,6 +160,7 @@ pub(crate) fn reset_slot(config: &EnvConfig, slot: &mut Slot, seed: Option<u64>,
     }
     slot.scales = episode_scales(config, &mut slot.rng);
     slot.limit_scale = episode_limit_scale(config, &mut slot.rng);
+    slot.noise_scale = episode_noise_scale(config, &mut slot.rng);
     slot.state = sample_start(config, &mut slot.rng);
     start_episode(config, slot, out);
 }
@@ -161,7 +169,7 @@ pub(crate) fn start_episode(config: &EnvConfig, slot: &mut Slot, out: &mut EnvOu
     slot.steps = 0;
     slot.done = false;
     slot.prev_action = None;
-    observe(config, &slot.state, &mut slot.rng, &mut out.obs);
+    observe(config, &slot.state, slot.noise_scale, &mut slot.rng, &mut out.obs);
     out.reward = 0.0;
     out.terminated = false;
     out.truncated = false;
@@ -266,7 +274,7 @@ pub(crate) fn finish_advance(
     out.truncated = slot.steps >= u64::from(config.max_episode_steps);
     slot.done = out.terminated || out.truncated;
     out.has_final = false;
-    observe(config, x, &mut slot.rng, &mut out.obs);
+    observe(config, x, slot.noise_scale, &mut slot.rng, &mut out.obs);
     out.info = info_at(config, x, &m, reason, terms);
 }
 

@@ -113,8 +113,14 @@ pub struct DomainRandomization {
     /// midpoint; at most 0.9, limits down to a tenth. At 0.5, limits down to half, the
     /// benchmark's saturation condition lies at the edge of the distribution; a larger
     /// fraction puts it inside, so that a policy meets it in training often and not only
-    /// as its worst case. The action box stays `[-1, 1]^7`: an action means less force in a weaker episode.
+    /// as its worst case. The action box stays `[-1, 1]^7`: an action means less force
+    /// in a weaker episode.
     pub actuator_frac: f64,
+    /// The observation noise of an episode is [`EnvConfig::obs_noise_std`] scaled by
+    /// `1 − U(0, noise_frac)` (dimensionless, at most 1): at 1, every σ from 0 to
+    /// `obs_noise_std`, so that a policy trained with noise also meets clean sensors (the
+    /// benchmark's nominal condition) and not only noisy ones.
+    pub noise_frac: f64,
 }
 
 /// Random pushes: horizontal impulses applied at the CoM.
@@ -430,6 +436,7 @@ impl EnvConfig {
         error::in_range("randomization.mass_frac", self.randomization.mass_frac, 0.0, 0.9)?;
         error::in_range("randomization.inertia_frac", self.randomization.inertia_frac, 0.0, 0.9)?;
         error::in_range("randomization.actuator_frac", self.randomization.actuator_frac, 0.0, 0.9)?;
+        error::in_range("randomization.noise_frac", self.randomization.noise_frac, 0.0, 1.0)?;
         error::in_range("pushes.probability", self.pushes.probability, 0.0, 1.0)?;
         let [i0, i1] = self.pushes.impulse;
         nonneg("pushes.impulse", i0)?;

@@ -57,6 +57,14 @@ pub fn episode_limit_scale(config: &EnvConfig, rng: &mut ChaCha8Rng) -> f64 {
     if frac > 0.0 { 1.0 - rng.random_range(0.0..=frac) } else { 1.0 }
 }
 
+/// The observation-noise scale of one episode: 1, or `1 − U(0, noise_frac)` per
+/// [`crate::env::DomainRandomization::noise_frac`] (drawn after [`episode_limit_scale`],
+/// and only when the fraction is positive, so that other configurations draw as before).
+pub fn episode_noise_scale(config: &EnvConfig, rng: &mut ChaCha8Rng) -> f64 {
+    let frac = config.randomization.noise_frac;
+    if frac > 0.0 { 1.0 - rng.random_range(0.0..=frac) } else { 1.0 }
+}
+
 /// The parameters of an episode with [`episode_scales`] `scales`. The batch's hot path
 /// applies the same rule to the inertial parameters alone (`scaled_inertial`, tested
 /// equal), without building the whole `Params`.

@@ -94,7 +94,8 @@ per env, of the final step for an ended episode.
 Any field of the Rust ``EnvConfig`` as a keyword, nested dicts merged into the defaults:
 ``model`` (``"full"``, ``"fixed_masses"``, ``"two_dof_ankle"``), ``params``, ``targets``,
 ``gains``, ``integrator``, ``dt`` (0.02), ``substeps`` (2), ``max_episode_steps``,
-``action``, ``start``, ``randomization`` (``mass_frac``, ``inertia_frac``), ``pushes``
+``action``, ``start``, ``randomization`` (``mass_frac``, ``inertia_frac``, ``actuator_frac``,
+``noise_frac``), ``pushes``
 (``probability``, ``impulse``), ``obs_noise_std``, ``reward``, ``success``; and
 ``render_mode="rgb_array"`` (``metadata["render_fps"]`` is ``1/dt``: one frame per control
 step, as Gymnasium's MuJoCo envs) with ``render_options``, a dict of frame options (not
