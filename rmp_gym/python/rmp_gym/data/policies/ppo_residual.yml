@@ -71,6 +71,7 @@ env_kwargs: &id001
     mass_frac: 0.2
     inertia_frac: 0.2
     actuator_frac: 0.5
+    noise_frac: 1.0
   pushes:
     probability: 0.01
     impulse:
@@ -78,11 +79,17 @@ env_kwargs: &id001
     - 1.5
   obs_noise_std: 0.02
   reward:
-    tilt: 0.4
-    action_rate: 0.1
+    tilt: 0.3
+    rho: 0.1
+    s: 0.05
+    velocity: 0.1
+    effort: 0.1
+    action_rate: 0.05
+    success: 0.3
+    tilt_scale_deg: 1.0
 config:
   n_envs: 256
-  n_timesteps: 1000000
+  n_timesteps: 8000000
   policy: MlpPolicy
   normalize:
     norm_obs: true
@@ -93,8 +100,8 @@ config:
   n_eval_episodes: 32
   checkpoint_freq: 0
   hyperparams: *id002
-rmp_gym_version: 0.1.0
+rmp_gym_version: 0.2.0
 python: 3.11.7
 torch: 2.15.0+cu132
 command: python -m training.train --config training/configs/ppo_residual.yml --seed
-  3 --timesteps 1000000 --run-dir runs/seeds/ppo_residual_seed3
+  3 --torch-threads 1 --no-progress --run-dir /tmp/runs/final/ppo_residual_seed3

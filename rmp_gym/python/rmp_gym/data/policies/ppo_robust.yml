@@ -1,7 +1,7 @@
 name: ppo_robust
 algo: ppo
 env_id: RMPBalance-v0
-seed: 1
+seed: 3
 n_envs: 256
 hyperparams: &id002
   n_steps: 64
@@ -29,7 +29,8 @@ env_kwargs: &id001
   randomization:
     mass_frac: 0.2
     inertia_frac: 0.2
-    actuator_frac: 0.5
+    actuator_frac: 0.6
+    noise_frac: 1.0
   pushes:
     probability: 0.01
     impulse:
@@ -37,13 +38,17 @@ env_kwargs: &id001
     - 1.5
   obs_noise_std: 0.02
   reward:
-    tilt: 0.4
-    action_rate: 0.1
-    tilt_scale_deg: 30.0
-    rho_scale: 0.02
+    tilt: 0.3
+    rho: 0.1
+    s: 0.05
+    velocity: 0.1
+    effort: 0.1
+    action_rate: 0.05
+    success: 0.3
+    tilt_scale_deg: 10.0
 config:
   n_envs: 256
-  n_timesteps: 10000000
+  n_timesteps: 15000000
   policy: MlpPolicy
   normalize:
     norm_obs: true
@@ -54,8 +59,8 @@ config:
   n_eval_episodes: 32
   checkpoint_freq: 0
   hyperparams: *id002
-rmp_gym_version: 0.1.0
+rmp_gym_version: 0.2.0
 python: 3.11.7
 torch: 2.15.0+cu132
 command: python -m training.train --config training/configs/ppo_robust.yml --seed
-  1 --torch-threads 1 --no-progress --run-dir /tmp/runs/seeds/ppo_robust_seed1
+  3 --torch-threads 1 --no-progress --run-dir /tmp/runs/final/ppo_robust_seed3
