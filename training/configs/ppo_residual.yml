@@ -1,6 +1,10 @@
 # ppo_residual: the fast recipe on the residual-expert env (issue 9, section 3): the
-# env applies clip(a_T1(o) + 0.5 a, −1, 1), Theorem 1 with the tuned gains of
-# training/configs/theorem1_tuned.yml on the observation, plus half the agent's action;
+# env applies clip(a_T1(o) + 0.25 a, −1, 1), Theorem 1 with the tuned gains of
+# training/configs/theorem1_tuned.yml on the observation, plus a quarter of the agent's
+# action (with half, five seeds met 83.5–97.5 % nominal success, losing episodes to the
+# proof-mass limit that the expert alone balances; with a quarter, 98–100 % on the two
+# seeds probed, the worst of them included: ±0.25 of the f_L range still covers ±20 %
+# of m g);
 # on a robust training distribution (masses and inertias ±20 %, pushes up to 1.5 N·s,
 # actuator limits down to half, observation noise σ uniform in [0, 0.02]). A zero policy
 # is the tuned expert, so training starts from Theorem 1's success and learns a
@@ -17,7 +21,7 @@ RMPBalance-v0:
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
   env_kwargs:
-    residual: {enabled: true, scale: 0.5}
+    residual: {enabled: true, scale: 0.25}
     gains:
       k: 45.5
       gamma: 9.899494936611665

@@ -28,7 +28,7 @@ hyperparams: &id002
 env_kwargs: &id001
   residual:
     enabled: true
-    scale: 0.5
+    scale: 0.25
   gains:
     k: 45.5
     gamma: 9.899494936611665
@@ -104,4 +104,4 @@ rmp_gym_version: 0.2.0
 python: 3.11.7
 torch: 2.15.0+cu132
 command: python -m training.train --config training/configs/ppo_residual.yml --seed
-  3 --torch-threads 1 --no-progress --run-dir /tmp/runs/final/ppo_residual_seed3
+  3 --torch-threads 1 --no-progress --run-dir /tmp/runs/r8/ppo_residual_seed3
