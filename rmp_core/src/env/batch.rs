@@ -94,16 +94,13 @@ impl Snapshot {
                     return Err(bad(i, format!("scale {} outside 1 ± {frac}", slot.scales[k])));
                 }
             }
-            let lf = dr.actuator_frac;
-            if !(slot.limit_scale >= 1.0 - lf && slot.limit_scale <= 1.0) {
-                return Err(bad(
-                    i,
-                    format!("actuator limit scale {} outside [1 − {lf}, 1]", slot.limit_scale),
-                ));
-            }
-            let nf = dr.noise_frac;
-            if !(slot.noise_scale >= 1.0 - nf && slot.noise_scale <= 1.0) {
-                return Err(bad(i, format!("noise scale {} outside [1 − {nf}, 1]", slot.noise_scale)));
+            for (what, scale, frac) in [
+                ("actuator limit scale", slot.limit_scale, dr.actuator_frac),
+                ("noise scale", slot.noise_scale, dr.noise_frac),
+            ] {
+                if !(scale >= 1.0 - frac && scale <= 1.0) {
+                    return Err(bad(i, format!("{what} {scale} outside [1 − {frac}, 1]")));
+                }
             }
             if slot.prev_action.is_some_and(|a| a.iter().any(|v| !(-1.0..=1.0).contains(v))) {
                 return Err(bad(i, "previous action outside [-1, 1]".into()));

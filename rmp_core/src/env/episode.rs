@@ -142,8 +142,8 @@ fn info_at(
 fn observe(config: &EnvConfig, x: &State, noise_scale: f64, rng: &mut ChaCha8Rng, obs: &mut [f32; OBS_DIM]) {
     encode(config, x, obs);
     if config.obs_noise_std > 0.0 {
-        // No product at scale 1, so that a fixed σ adds bit for bit as before.
-        let std = if noise_scale == 1.0 { config.obs_noise_std } else { config.obs_noise_std * noise_scale };
+        // At scale 1 (a fixed σ) the product is σ exactly: the noise is as before, bit for bit.
+        let std = config.obs_noise_std * noise_scale;
         for o in obs.iter_mut() {
             let n: f64 = rng.sample(StandardNormal);
             *o += (std * n) as f32;

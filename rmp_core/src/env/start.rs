@@ -53,15 +53,18 @@ pub fn episode_scales(config: &EnvConfig, rng: &mut ChaCha8Rng) -> [f64; 4] {
 /// [`crate::env::DomainRandomization::actuator_frac`] (drawn after [`episode_scales`],
 /// and only when the fraction is positive, so that other configurations draw as before).
 pub fn episode_limit_scale(config: &EnvConfig, rng: &mut ChaCha8Rng) -> f64 {
-    let frac = config.randomization.actuator_frac;
-    if frac > 0.0 { 1.0 - rng.random_range(0.0..=frac) } else { 1.0 }
+    scale_down(config.randomization.actuator_frac, rng)
 }
 
 /// The observation-noise scale of one episode: 1, or `1 − U(0, noise_frac)` per
 /// [`crate::env::DomainRandomization::noise_frac`] (drawn after [`episode_limit_scale`],
 /// and only when the fraction is positive, so that other configurations draw as before).
 pub fn episode_noise_scale(config: &EnvConfig, rng: &mut ChaCha8Rng) -> f64 {
-    let frac = config.randomization.noise_frac;
+    scale_down(config.randomization.noise_frac, rng)
+}
+
+/// `1 − U(0, frac)`, or 1 without a draw when `frac` is 0.
+fn scale_down(frac: f64, rng: &mut ChaCha8Rng) -> f64 {
     if frac > 0.0 { 1.0 - rng.random_range(0.0..=frac) } else { 1.0 }
 }
 
