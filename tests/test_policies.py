@@ -94,3 +94,20 @@ def test_tuned_gains_and_conditions() -> None:
     from training import conditions as training_conditions
 
     assert training_conditions.CONDITIONS is conditions.CONDITIONS
+
+
+def test_robust_gains_reproduce_their_record() -> None:
+    """The robust gains' record is what ``tune_expert --objective robust`` measures for
+    them (the same seeded episodes, bit for bit), and their noise success is above the
+    nominally tuned gains' on those episodes: the reason they exist."""
+    from training.tune_expert import score
+
+    record = policies.theorem1_robust()
+    gains = policies.theorem1_robust_gains()
+    assert rmp_gym.make_gains(gains) == gains  # a complete, valid set
+    _, seen = score(gains, "robust")
+    assert seen["success"] == record["success"]
+    assert round(seen["mean_success"], 4) == record["mean_success"]
+    _, tuned = score(policies.theorem1_tuned_gains(), "robust")
+    assert seen["mean_success"] >= tuned["mean_success"]
+    assert seen["success"]["noise"] > tuned["success"]["noise"]

@@ -4,8 +4,10 @@ on scores made here whose answers are known."""
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -78,3 +80,39 @@ def test_report_is_repeatable(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -
     first = seeds.report(reps=200)
     np.random.seed(2)  # noqa: NPY002
     assert seeds.report(reps=200) == first
+
+
+def test_evaluate_keeps_earlier_learned_methods(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``evaluate --keep`` keeps the learned methods of the scores file that ``--runs``
+    does not hold, evaluates the controllers anew, and refuses a file of other episodes."""
+    from training.conditions import CONDITIONS
+
+    monkeypatch.setattr(seeds, "RESULTS", tmp_path)
+    monkeypatch.setattr(seeds, "SCORES", tmp_path / "scores.json")
+    conds = list(CONDITIONS)
+    earlier: dict[str, Any] = {
+        "conditions": conds,
+        "episodes": 2,
+        "command": "python -m training.seeds evaluate --runs old",
+        "methods": {
+            "ppo_x": {
+                "kind": "learned",
+                "runs": {"0": {c: {"success": 0.5, "return": 0.5} for c in conds}},
+            },
+            "theorem1_tuned": {"kind": "controller", "runs": {"0": {}}},
+        },
+    }
+    (tmp_path / "scores.json").write_text(json.dumps(earlier))
+    argv = ["evaluate", "--runs", str(tmp_path / "none"), "--episodes", "2", "--blocks", "1"]
+    args = argparse.Namespace(
+        runs=str(tmp_path / "none"), episodes=2, seed=0, blocks=1, threads=1, keep=True, argv=argv
+    )
+    scores = seeds.evaluate(args)
+    assert scores["methods"]["ppo_x"] == earlier["methods"]["ppo_x"]
+    # The controllers were run again: every condition is scored.
+    assert set(scores["methods"]["theorem1_tuned"]["runs"][0]) == set(conds)
+    assert "keeping ppo_x from `python -m training.seeds evaluate --runs old" in scores["command"]
+    with pytest.raises(ValueError, match="--keep"):
+        seeds.evaluate(argparse.Namespace(**{**vars(args), "episodes": 3}))

@@ -49,6 +49,7 @@ from training.common import (
 )
 
 TUNED_GAINS = policies_data.TUNED_GAINS  # package data: rmp_gym.policies.theorem1_tuned_gains()
+ROBUST_GAINS = policies_data.ROBUST_GAINS  # package data: rmp_gym.policies.theorem1_robust_gains()
 SETTLE_DEG = 5.0  # settled: tilt below this and staying there to the end
 
 
@@ -60,10 +61,23 @@ class ZeroPolicy:
         return np.zeros((*obs.shape[:-1], 7), dtype=np.float32), state
 
 
-def tuned_gains() -> dict[str, Any] | None:
-    if not TUNED_GAINS.exists():
+def tuned_gains(path: Path = TUNED_GAINS) -> dict[str, Any] | None:
+    """The gains of a tuning record (by default ``theorem1_tuned``); ``None`` if absent."""
+    if not path.exists():
         return None
-    return yaml.safe_load(TUNED_GAINS.read_text())["gains"]
+    return yaml.safe_load(path.read_text())["gains"]
+
+
+def expert_variants() -> dict[str, Any]:
+    """Theorem 1's variants, as factories ``env -> policy`` (each maps into its
+    condition's action box): the paper's gains, and the tuned and robust gains where
+    their records exist."""
+    variants: dict[str, Any] = {"theorem1_paper": Theorem1Policy}
+    for name, path in (("theorem1_tuned", TUNED_GAINS), ("theorem1_robust", ROBUST_GAINS)):
+        gains = tuned_gains(path)
+        if gains is not None:
+            variants[name] = lambda env, g=gains: Theorem1Policy(env, gains=g)
+    return variants
 
 
 def learned_policy(
@@ -108,10 +122,7 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
         for name in SHIPPED_METHODS:
             if (SHIPPED_MODEL.parent / f"{name}.zip").exists():
                 policies[name] = shipped_method(name)
-    policies["theorem1_paper"] = Theorem1Policy  # built per condition, see resolve()
-    tuned = tuned_gains()
-    if tuned is not None:
-        policies["theorem1_tuned"] = lambda env: Theorem1Policy(env, gains=tuned)
+    policies |= expert_variants()  # built per condition, see resolve()
     policies["zero"] = ZeroPolicy()
     return policies
 

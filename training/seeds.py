@@ -77,13 +77,21 @@ def run_policy(run_dir: Path) -> Any:
 
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
-    from rmp_gym import Theorem1Policy
-    from training.benchmark import run_episodes, tuned_gains
+    from training.benchmark import expert_variants, run_episodes
     from training.conditions import CONDITIONS
 
     conditions = list(CONDITIONS)
     runs = seed_runs(Path(args.runs))
     scores: dict[str, Any] = {"conditions": conditions, "episodes": args.episodes, "methods": {}}
+    kept: dict[str, Any] = {}
+    if args.keep and SCORES.exists():
+        # Learned methods of an earlier evaluation that --runs does not hold, kept if it
+        # ran the same conditions and episodes (the controllers are evaluated anew).
+        old = json.loads(SCORES.read_text())
+        if old["conditions"] != conditions or old["episodes"] != args.episodes:
+            raise ValueError(f"--keep: {SCORES} ran other conditions or episode counts")
+        kept = {m: v for m, v in old["methods"].items() if v["kind"] == "learned" and m not in runs}
+        scores["methods"] |= kept
 
     def score(policy: Any, overrides: dict[str, Any], cond: str) -> tuple[np.ndarray, np.ndarray]:
         _, over, paper = CONDITIONS[cond]
@@ -102,11 +110,7 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
                 rows[seed][cond] = {"success": float(s.mean()), "return": float(r.mean())}
             print(method, seed, {c: rows[seed][c]["success"] for c in conditions}, flush=True)
         scores["methods"][method] = {"kind": "learned", "runs": rows}
-    controllers: dict[str, Any] = {"theorem1_paper": Theorem1Policy}
-    gains = tuned_gains()
-    if gains is not None:
-        controllers[BASELINE] = lambda env: Theorem1Policy(env, gains=gains)
-    for name, pol in controllers.items():
+    for name, pol in expert_variants().items():
         rows = {b: {} for b in range(args.blocks)}
         for cond in conditions:
             s, r = score(pol, {}, cond)
@@ -118,6 +122,9 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
         scores["methods"][name] = {"kind": "controller", "runs": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
     scores["command"] = "python -m training.seeds evaluate " + " ".join(args.argv)
+    if kept:
+        earlier = old.get("command", "an earlier evaluation")
+        scores["command"] += f"`, keeping {', '.join(kept)} from `{earlier.split('`')[0]}"
     SCORES.write_text(json.dumps(scores, indent=1))
     return scores
 
@@ -279,6 +286,11 @@ def main(argv: list[str] | None = None) -> None:
     e.add_argument("--seed", type=int, default=0)
     e.add_argument("--blocks", type=int, default=5)
     e.add_argument("--threads", type=int, default=1)
+    e.add_argument(
+        "--keep",
+        action="store_true",
+        help="keep the learned methods of results/seeds/scores.json that --runs does not hold",
+    )
     r = sub.add_parser("report")
     r.add_argument("--reps", type=int, default=2000)
     s = sub.add_parser("ship")

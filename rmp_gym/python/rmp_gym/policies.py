@@ -33,6 +33,7 @@ Example::
 
     from rmp_gym import Theorem1Policy
     expert = Theorem1Policy(env, gains=policies.theorem1_tuned_gains())
+    robust = Theorem1Policy(env, gains=policies.theorem1_robust_gains())
 """
 
 from __future__ import annotations
@@ -53,6 +54,8 @@ __all__ = [
     "available",
     "load",
     "metadata",
+    "theorem1_robust",
+    "theorem1_robust_gains",
     "theorem1_tuned",
     "theorem1_tuned_gains",
 ]
@@ -63,6 +66,9 @@ POLICY_DIR = DATA_DIR / "policies"
 """Where the shipped policies are, and where ``training.train --ship`` writes."""
 TUNED_GAINS = DATA_DIR / "theorem1_tuned.yml"
 """Theorem 1's gains tuned for the task (written by ``python -m training.tune_expert``)."""
+ROBUST_GAINS = DATA_DIR / "theorem1_robust.yml"
+"""Theorem 1's gains tuned for the benchmark's disturbances (written by ``python -m
+training.tune_expert --objective robust``)."""
 
 MODEL_SUFFIX = ".zip"
 VECNORMALIZE_SUFFIX = "_vecnormalize.npz"
@@ -184,3 +190,18 @@ def theorem1_tuned_gains() -> dict[str, Any]:
     """Theorem 1's gains tuned for RMPBalance-v0 (a ``gains`` dict for
     :class:`rmp_gym.Theorem1Policy` or ``make_gains``)."""
     return dict(theorem1_tuned()["gains"])
+
+
+def theorem1_robust() -> dict[str, Any]:
+    """The robust-gains record: ``gains``, ``how`` they were found, ``scales`` of the
+    paper's gains, ``mean_success`` over the benchmark's five randomised conditions,
+    ``mean_return`` and ``success`` per condition, on the tuning seeds."""
+    return _yaml(ROBUST_GAINS)
+
+
+def theorem1_robust_gains() -> dict[str, Any]:
+    """Theorem 1's gains tuned for the benchmark's disturbances on RMPBalance-v0 (a
+    smaller attitude gain than :func:`theorem1_tuned_gains`', so less ankle torque from
+    sensor noise); a ``gains`` dict for :class:`rmp_gym.Theorem1Policy` or
+    ``make_gains``."""
+    return dict(theorem1_robust()["gains"])
