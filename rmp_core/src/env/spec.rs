@@ -161,8 +161,10 @@ pub struct RewardWeights {
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
     pub s_scale: f64,
-    /// Tilt at which the tilt term reaches its full cost (degrees): 90, the fall, by
-    /// default; 180 makes the cost fall all the way from hanging to upright.
+    /// Tilt at which the tilt term reaches its full cost (degrees, in [0.1, 180]): 90,
+    /// the fall, by default; 180 makes the cost fall all the way from hanging to upright;
+    /// a degree or less spends the whole weight on the last degree (the success test's
+    /// tolerance is 2°).
     pub tilt_scale_deg: f64,
 }
 
@@ -467,7 +469,7 @@ impl EnvConfig {
         }
         error::positive("reward.rho_scale", r.rho_scale)?;
         error::positive("reward.s_scale", r.s_scale)?;
-        error::in_range("reward.tilt_scale_deg", r.tilt_scale_deg, 1.0, 180.0)?;
+        error::in_range("reward.tilt_scale_deg", r.tilt_scale_deg, 0.1, 180.0)?;
         error::positive("success.tilt_deg", self.success.tilt_deg)?;
         error::positive("success.omega_l", self.success.omega_l)?;
         error::positive("success.rho_error", self.success.rho_error)?;
