@@ -18,8 +18,8 @@ writes ``results/seeds/seeds.md`` and ``performance_profile.png``:
 - the interquartile mean (IQM) over runs × conditions of success and of normalised return,
   with stratified bootstrap 95 % intervals (``rliable.library.get_interval_estimates``);
 - per condition, the probability of improvement of each learned method over tuned
-  Theorem 1 (``rliable.metrics.probability_of_improvement``: P(X > Y) + ½ P(X = Y) over
-  the runs of each), with a bootstrap 95 % interval;
+  Theorem 1 and over robust Theorem 1 (``rliable.metrics.probability_of_improvement``:
+  P(X > Y) + ½ P(X = Y) over the runs of each), with a bootstrap 95 % interval;
 - a performance profile (the fraction of runs × conditions whose success exceeds τ).
 
 ``ship`` copies each method's median seed (by mean success over the conditions; the lower
@@ -44,6 +44,9 @@ from training.common import ROOT as TRAINING
 RESULTS = TRAINING.parent / "results" / "seeds"
 SCORES = RESULTS / "scores.json"
 BASELINE = "theorem1_tuned"
+#: The controllers each learned method's probability of improvement is reported over:
+#: tuned Theorem 1 (issue 9's baseline) and the robust gains, the best variant under noise.
+BASELINES = (BASELINE, "theorem1_robust")
 RUN_DIR = re.compile(r"^(?P<method>.+)_seed(?P<seed>\d+)$")
 
 
@@ -193,10 +196,10 @@ def _report(reps: int) -> str:
             f"| {m} | {len(success[m])} | {cell} | {est_r[m][0]:.3f} [{rlo:.3f}, {rhi:.3f}] |"
         )
     learned = [m for m, v in scores["methods"].items() if v["kind"] == "learned"]
-    if BASELINE in success and learned:
+    for baseline in (b for b in BASELINES if b in success and learned):
         lines += [
             "",
-            f"Probability of improvement over {BASELINE} in success, per condition "
+            f"Probability of improvement over {baseline} in success, per condition "
             "(P(X > Y) + ½ P(X = Y) over runs; bootstrap 95 % interval):",
             "",
             "| method | " + " | ".join(conds) + " |",
@@ -205,7 +208,7 @@ def _report(reps: int) -> str:
         for m in learned:
             cells = []
             for j in range(len(conds)):
-                x, y = success[m][:, j : j + 1], success[BASELINE][:, j : j + 1]
+                x, y = success[m][:, j : j + 1], success[baseline][:, j : j + 1]
                 pair = {"p": [x, y]}
                 est, ci = rly.get_interval_estimates(
                     pair,

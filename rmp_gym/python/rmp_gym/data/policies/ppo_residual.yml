@@ -1,7 +1,7 @@
 name: ppo_residual
 algo: ppo
 env_id: RMPBalance-v0
-seed: 3
+seed: 0
 n_envs: 256
 hyperparams: &id002
   n_steps: 64
@@ -33,19 +33,19 @@ env_kwargs: &id001
     k: 45.5
     gamma: 9.899494936611665
     l_omega:
-    - - 7.84
+    - - 11.76
       - 0.0
       - 0.0
     - - 0.0
-      - 11.76
+      - 17.64
       - 0.0
     - - 0.0
       - 0.0
-      - 15.68
+      - 23.52
     a:
-    - 19.2
-    - 24.0
-    - 28.8
+    - 7.199999999999999
+    - 9.0
+    - 10.8
     p:
     - - 4.4
       - -0.8
@@ -79,14 +79,14 @@ env_kwargs: &id001
     - 1.5
   obs_noise_std: 0.02
   reward:
-    tilt: 0.3
+    tilt: 0.25
     rho: 0.1
-    s: 0.05
+    s: 0.1
     velocity: 0.1
     effort: 0.1
     action_rate: 0.05
     success: 0.3
-    tilt_scale_deg: 1.0
+    tilt_scale_deg: 0.5
 config:
   n_envs: 256
   n_timesteps: 8000000
@@ -104,4 +104,5 @@ rmp_gym_version: 0.2.0
 python: 3.11.7
 torch: 2.15.0+cu132
 command: python -m training.train --config training/configs/ppo_residual.yml --seed
-  3 --torch-threads 1 --no-progress --run-dir /tmp/runs/r8/ppo_residual_seed3
+  0 --torch-threads 1 --no-progress --set env_kwargs.reward.tilt_scale_deg=0.5 --run-dir
+  /tmp/runs/final8/ppo_residual_seed0
