@@ -111,3 +111,22 @@ def test_robust_gains_reproduce_their_record() -> None:
     _, tuned = score(policies.theorem1_tuned_gains(), "robust")
     assert seen["mean_success"] >= tuned["mean_success"]
     assert seen["success"]["noise"] > tuned["success"]["noise"]
+
+
+def test_residual_policy_acts_over_the_robust_gains() -> None:
+    """``ppo_residual``'s recipe and its shipped card name the robust gains' record (one
+    source: a retuning shows up here), and the benchmark builds each Theorem 1 variant
+    with its own gains."""
+    from training.benchmark import expert_variants
+    from training.common import ROOT, load_config
+
+    gains = rmp_gym.make_gains(policies.theorem1_robust_gains())
+    cfg = load_config(ROOT / "configs" / "ppo_residual.yml", "RMPBalance-v0")
+    assert rmp_gym.make_gains(cfg["env_kwargs"]["gains"]) == gains
+    assert rmp_gym.make_gains(policies.metadata("ppo_residual")["env_kwargs"]["gains"]) == gains
+    env = rmp_gym.RMPBalanceVectorEnv(num_envs=1)
+    variants = {name: make(env) for name, make in expert_variants().items()}
+    obs, _ = env.reset(seed=3)
+    actions = {name: tuple(v(obs)[0]) for name, v in variants.items()}
+    assert len(set(actions.values())) == 3  # paper, tuned and robust differ
+    assert actions["theorem1_robust"] == tuple(Theorem1Policy(env, gains=gains)(obs)[0])

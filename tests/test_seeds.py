@@ -4,7 +4,6 @@ on scores made here whose answers are known."""
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 from typing import Any
@@ -33,6 +32,7 @@ def _scores(learned: list[list[float]], baseline: list[list[float]]) -> dict:
         "methods": {
             "ppo_x": {"kind": "learned", "runs": runs(learned)},
             seeds.BASELINE: {"kind": "controller", "runs": runs(baseline)},
+            "theorem1_robust": {"kind": "controller", "runs": runs(learned)},
         },
     }
 
@@ -55,6 +55,10 @@ def test_report_from_scores(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> 
     # Probability of improvement: 1 on nominal (every run beats every run), 0 on noise.
     row = next(line for line in text.splitlines() if line.startswith("| ppo_x | 1.00"))
     assert "| 0.00 [" in row
+    # And over the second baseline, equal to ppo_x run for run: ½ in both conditions.
+    over_robust = text.split("over theorem1_robust")[1]
+    row = next(line for line in over_robust.splitlines() if line.startswith("| ppo_x |"))
+    assert [c.split(" [")[0] for c in row.split(" | ")[1:]] == ["0.50", "0.50"]
     assert (tmp_path / "performance_profile.png").stat().st_size > 1000
     # The median seed by mean success: seed means 0.55, 0.55, 0.475, 0.55, 0.55 → a 0.55.
     med = seeds.median_seed(_scores(learned, baseline), "ppo_x")
@@ -86,33 +90,45 @@ def test_evaluate_keeps_earlier_learned_methods(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """``evaluate --keep`` keeps the learned methods of the scores file that ``--runs``
-    does not hold, evaluates the controllers anew, and refuses a file of other episodes."""
+    does not hold, with the command that evaluated them; evaluates the controllers anew
+    (an old one is dropped); and refuses a file of other episodes."""
     from training.conditions import CONDITIONS
 
     monkeypatch.setattr(seeds, "RESULTS", tmp_path)
     monkeypatch.setattr(seeds, "SCORES", tmp_path / "scores.json")
     conds = list(CONDITIONS)
+    one = {c: {"success": 0.5, "return": 0.5} for c in conds}
     earlier: dict[str, Any] = {
         "conditions": conds,
         "episodes": 2,
         "command": "python -m training.seeds evaluate --runs old",
         "methods": {
-            "ppo_x": {
-                "kind": "learned",
-                "runs": {"0": {c: {"success": 0.5, "return": 0.5} for c in conds}},
-            },
-            "theorem1_tuned": {"kind": "controller", "runs": {"0": {}}},
+            "ppo_x": {"kind": "learned", "runs": {"0": one}},
+            "ppo_y": {"kind": "learned", "command": "an older one", "runs": {"0": one}},
+            "theorem1_old": {"kind": "controller", "runs": {"0": one}},
         },
     }
     (tmp_path / "scores.json").write_text(json.dumps(earlier))
     argv = ["evaluate", "--runs", str(tmp_path / "none"), "--episodes", "2", "--blocks", "1"]
-    args = argparse.Namespace(
-        runs=str(tmp_path / "none"), episodes=2, seed=0, blocks=1, threads=1, keep=True, argv=argv
+    seeds.main([*argv, "--keep"])
+    scores = json.loads((tmp_path / "scores.json").read_text())
+    assert scores["command"] == "python -m training.seeds evaluate " + " ".join(
+        [*argv[1:], "--keep"]
     )
-    scores = seeds.evaluate(args)
-    assert scores["methods"]["ppo_x"] == earlier["methods"]["ppo_x"]
-    # The controllers were run again: every condition is scored.
-    assert set(scores["methods"]["theorem1_tuned"]["runs"][0]) == set(conds)
-    assert "keeping ppo_x from `python -m training.seeds evaluate --runs old" in scores["command"]
+    assert scores["methods"]["ppo_x"]["runs"] == earlier["methods"]["ppo_x"]["runs"]
+    assert scores["methods"]["ppo_x"]["command"] == earlier["command"]
+    assert scores["methods"]["ppo_y"]["command"] == "an older one"  # carried forward
+    assert "theorem1_old" not in scores["methods"]
+    assert set(scores["methods"]["theorem1_robust"]["runs"]["0"]) == set(conds)
+    text = (tmp_path / "seeds.md").read_text()
+    assert "ppo_x kept from `python -m training.seeds evaluate --runs old`" in text
+    assert "ppo_y kept from `an older one`" in text
+    # Other episodes: refused, and the file is unchanged.
+    before = (tmp_path / "scores.json").read_text()
+    for other in (["--episodes", "3"], ["--seed", "1"]):
+        with pytest.raises(ValueError, match="--keep"):
+            seeds.main([*argv, "--keep", *other])
+    bad = {**json.loads(before), "conditions": conds[:-1]}
+    (tmp_path / "scores.json").write_text(json.dumps(bad))
     with pytest.raises(ValueError, match="--keep"):
-        seeds.evaluate(argparse.Namespace(**{**vars(args), "episodes": 3}))
+        seeds.main([*argv, "--keep"])

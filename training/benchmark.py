@@ -13,8 +13,8 @@ task's default gains) and ``zero``.
 Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
 condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
 ``benchmark.csv`` (summary), ``episodes.csv`` (per episode), ``time_plots.png`` (the
-paper's quantities for both controllers from the paper's start) and ``envelope.png``
-(success rate against push magnitude).
+paper's quantities from the paper's start, for Theorem 1, ``ppo`` and the shipped
+methods) and ``envelope.png`` (success rate against push magnitude).
 """
 
 from __future__ import annotations

@@ -1,16 +1,20 @@
 """Statistics over seeds (issue 9, section 5), in the manner of rliable.
 
     python -m training.seeds evaluate --runs runs/seeds --episodes 200   # scores.json
+    python -m training.seeds evaluate --runs runs/new --keep             # one method anew
     python -m training.seeds report                                      # from scores.json
     python -m training.seeds ship --runs runs/seeds                      # the median seeds
 
 ``evaluate`` runs every trained seed of every learned method (run directories
-``<runs>/<method>_seed<k>`` written by ``training.train``) and the two Theorem 1 variants on
+``<runs>/<method>_seed<k>`` written by ``training.train``) and the three Theorem 1 variants on
 the benchmark's conditions, on the benchmark's seeded episodes (``training.benchmark``), and
 keeps the per-seed scores in ``results/seeds/scores.json``: the success rate and the mean
 return per 1000 steps of each (method, seed, condition). A controller has no training seed:
 its "runs" are ``--blocks`` disjoint blocks of the same episodes, so that its spread is the
-spread over episode samples.
+spread over episode samples. ``--keep`` keeps the learned methods of the existing
+``scores.json`` that ``--runs`` does not hold (each with the command that evaluated it),
+so that retraining one method does not need the others' run directories; it refuses a file
+of other episodes (conditions, their overrides, the episode count or the seed).
 
 ``report`` reads that file alone (the main job runs it, it trains and evaluates nothing) and
 writes ``results/seeds/seeds.md`` and ``performance_profile.png``:
@@ -85,16 +89,34 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
 
     conditions = list(CONDITIONS)
     runs = seed_runs(Path(args.runs))
-    scores: dict[str, Any] = {"conditions": conditions, "episodes": args.episodes, "methods": {}}
-    kept: dict[str, Any] = {}
+    command = "python -m training.seeds evaluate " + " ".join(args.argv)
+    scores: dict[str, Any] = {
+        "conditions": conditions,
+        "episodes": args.episodes,
+        "seed": args.seed,
+        "overrides": {c: CONDITIONS[c][1] for c in conditions},
+        "command": command,
+        "methods": {},
+    }
     if args.keep and SCORES.exists():
         # Learned methods of an earlier evaluation that --runs does not hold, kept if it
-        # ran the same conditions and episodes (the controllers are evaluated anew).
+        # ran the same episodes: the same conditions (names and overrides), episode count
+        # and seed (a file from before those fields were kept was made with the default
+        # seed, 0). The controllers are evaluated anew.
         old = json.loads(SCORES.read_text())
-        if old["conditions"] != conditions or old["episodes"] != args.episodes:
-            raise ValueError(f"--keep: {SCORES} ran other conditions or episode counts")
-        kept = {m: v for m, v in old["methods"].items() if v["kind"] == "learned" and m not in runs}
-        scores["methods"] |= kept
+        same = (
+            old["conditions"] == conditions
+            and old["episodes"] == args.episodes
+            and old.get("seed", 0) == args.seed
+            and old.get("overrides", scores["overrides"]) == scores["overrides"]
+        )
+        if not same:
+            raise ValueError(
+                f"--keep: {SCORES} ran other episodes (conditions, overrides, count or seed)"
+            )
+        for m, v in old["methods"].items():
+            if v["kind"] == "learned" and m not in runs:
+                scores["methods"][m] = {"command": old["command"], **v}
 
     def score(policy: Any, overrides: dict[str, Any], cond: str) -> tuple[np.ndarray, np.ndarray]:
         _, over, paper = CONDITIONS[cond]
@@ -103,31 +125,31 @@ def evaluate(args: argparse.Namespace) -> dict[str, Any]:
         return ep.success.astype(float), ep.ret / 1000.0
 
     for method, seeds in runs.items():
-        rows: dict[Any, dict[str, dict[str, float]]] = {}
+        # Run keys are strings, as in the file (JSON's keys are).
+        rows: dict[str, dict[str, dict[str, float]]] = {}
         for seed, run_dir in sorted(seeds.items()):
             pol = run_policy(run_dir)
             over = env_overrides(run_dir)
-            rows[seed] = {}
+            row = rows[str(seed)] = {}
             for cond in conditions:
                 s, r = score(pol, over, cond)
-                rows[seed][cond] = {"success": float(s.mean()), "return": float(r.mean())}
-            print(method, seed, {c: rows[seed][c]["success"] for c in conditions}, flush=True)
-        scores["methods"][method] = {"kind": "learned", "runs": rows}
+                row[cond] = {"success": float(s.mean()), "return": float(r.mean())}
+            print(method, seed, {c: row[c]["success"] for c in conditions}, flush=True)
+        scores["methods"][method] = {"kind": "learned", "command": command, "runs": rows}
     for name, pol in expert_variants().items():
-        rows = {b: {} for b in range(args.blocks)}
+        rows = {str(b): {} for b in range(args.blocks)}
         for cond in conditions:
             s, r = score(pol, {}, cond)
             # Disjoint blocks of the episodes (the one paper_start episode in every block).
             parts = np.array_split(np.arange(len(s)), args.blocks) if len(s) > 1 else None
             for b in range(args.blocks):
                 idx = parts[b] if parts is not None else np.arange(1)
-                rows[b][cond] = {"success": float(s[idx].mean()), "return": float(r[idx].mean())}
-        scores["methods"][name] = {"kind": "controller", "runs": rows}
+                rows[str(b)][cond] = {
+                    "success": float(s[idx].mean()),
+                    "return": float(r[idx].mean()),
+                }
+        scores["methods"][name] = {"kind": "controller", "command": command, "runs": rows}
     RESULTS.mkdir(parents=True, exist_ok=True)
-    scores["command"] = "python -m training.seeds evaluate " + " ".join(args.argv)
-    if kept:
-        earlier = old.get("command", "an earlier evaluation")
-        scores["command"] += f"`, keeping {', '.join(kept)} from `{earlier.split('`')[0]}"
     SCORES.write_text(json.dumps(scores, indent=1))
     return scores
 
@@ -175,13 +197,19 @@ def _report(reps: int) -> str:
     def iqm(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_iqm(x)])
 
+    # Methods kept from an earlier evaluation (``evaluate --keep``), by their command.
+    earlier: dict[str, list[str]] = {}
+    for m, v in scores["methods"].items():
+        if v.get("command", scores["command"]) != scores["command"]:
+            earlier.setdefault(v["command"], []).append(m)
+    kept = "".join(f", {', '.join(ms)} kept from `{c}`" for c, ms in earlier.items())
     lines = [
         "# Statistics over seeds",
         "",
-        f"From `results/seeds/scores.json` (`{scores['command']}`; {scores['episodes']} seeded "
-        "episodes per condition, the benchmark's). Runs: a learned method's training seeds; a "
-        "controller's disjoint blocks of the same episodes. IQM over runs × conditions with "
-        f"stratified bootstrap 95 % intervals ({reps} resamples), as rliable computes them.",
+        f"From `results/seeds/scores.json` (`{scores['command']}`{kept}; {scores['episodes']} "
+        "seeded episodes per condition, the benchmark's). Runs: a learned method's training "
+        "seeds; a controller's disjoint blocks of the same episodes. IQM over runs × conditions "
+        f"with stratified bootstrap 95 % intervals ({reps} resamples), as rliable computes them.",
         "",
         "| method | runs | IQM success [95 % CI] | IQM return / 1000 [95 % CI] |",
         "|---|---|---|---|",

@@ -4,7 +4,7 @@
 # robust), plus a quarter of the agent's action. A zero policy is the expert, so training
 # starts from Theorem 1's success and learns a correction. The training distribution:
 # masses and inertias ±20 %, pushes up to 1.5 N·s, actuator limits down to half,
-# observation noise σ uniform in [0, 0.02]. Each choice below was probed on one or two
+# observation noise σ uniform in [0, 0.02]. Each choice below was measured on one to five
 # seeds, 200 benchmark episodes per condition:
 # - the agent's scale, ¼: with ½, five seeds lost 2.5–16.5 % of nominal episodes to the
 #   proof-mass limit that the expert alone balances; ±¼ of the f_L range still covers
@@ -19,13 +19,13 @@
 #   seeds met 92.5–96.5 %;
 # - the proof-mass cost doubled (s 0.1, the tilt's weight 0.3 → 0.25): over the robust
 #   gains one seed of five lost 11 of 200 nominal episodes to the proof-mass limit; with
-#   s 0.1 it met 98.5 % (and 96 % under noise, from 92.5 %). 16 M frames instead of 8 M
-#   took it to 90.5 %, more episodes at the limit;
+#   s 0.1 it met 98.5 % (and 96 % under noise, from 92.5 %). 16 M frames instead of 8 M,
+#   with s 0.05, took it to 90.5 %, more episodes at the limit;
 # - the tilt cost's scale, ½° (tilt_scale_deg): the expert brings the RMP up from large
 #   tilts, so the agent's tilt cost shapes the last degree only, where the correction
 #   settles. Over the tuned gains the median final tilt was 0.45° at a 90° scale, 0.36° at
 #   10°, 0.12° at 1° (seed 1); over the softer robust gains, at 1°, five seeds settled
-#   0.17–0.23°, and at ½° seeds 0 and 1 went from 0.20/0.23° to 0.17/0.18°.
+#   0.17–0.23° (with s 0.1); at ½°, 0.15–0.18° (the five seeds shipped from).
 #   python -m training.train --config training/configs/ppo_residual.yml --seed 0 --ship ppo_residual
 RMPBalance-v0:
   n_envs: 256

@@ -161,10 +161,10 @@ pub struct RewardWeights {
     pub rho_scale: f64,
     /// Scale of the proof-mass error (m).
     pub s_scale: f64,
-    /// Tilt at which the tilt term reaches its full cost (degrees, in [0.1, 180]): 90,
-    /// the fall, by default; 180 makes the cost fall all the way from hanging to upright;
-    /// a degree or less spends the whole weight on the last degree (the success test's
-    /// tolerance is 2°).
+    /// Tilt at which the tilt term reaches its full cost (degrees): 90, the fall, by
+    /// default; 180 makes the cost fall all the way from hanging to upright; a degree or
+    /// less spends the whole weight on the last degree (the success test's tolerance is
+    /// 2°).
     pub tilt_scale_deg: f64,
 }
 

@@ -201,7 +201,7 @@ def theorem1_robust() -> dict[str, Any]:
 
 def theorem1_robust_gains() -> dict[str, Any]:
     """Theorem 1's gains tuned for the benchmark's disturbances on RMPBalance-v0 (a
-    smaller attitude gain than :func:`theorem1_tuned_gains`', so less ankle torque from
+    smaller attitude gain than :func:`theorem1_tuned_gains`, so less ankle torque from
     sensor noise); a ``gains`` dict for :class:`rmp_gym.Theorem1Policy` or
     ``make_gains``."""
     return dict(theorem1_robust()["gains"])
