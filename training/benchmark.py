@@ -96,7 +96,7 @@ def learned_policy(
 
 #: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row
 #: where ``rmp_gym/data/policies/<name>.zip`` exists (``training.train --ship <name>``).
-SHIPPED_METHODS = ("ppo_robust", "ppo_residual", "sac")
+SHIPPED_METHODS = ("ppo_fast", "ppo_robust", "ppo_residual", "sac")
 
 
 def shipped_method(name: str) -> LearnedPolicy:
