@@ -13,8 +13,8 @@ task's default gains) and ``zero``.
 Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
 condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
 ``benchmark.csv`` (summary), ``episodes.csv`` (per episode), ``time_plots.png`` (the
-paper's quantities from the paper's start, for Theorem 1, ``ppo`` and the shipped
-methods) and ``envelope.png`` (success rate against push magnitude).
+paper's quantities from the paper's start, for the policies of ``TIME_PLOT_POLICIES``)
+and ``envelope.png`` (success rate against push magnitude).
 """
 
 from __future__ import annotations
@@ -97,6 +97,15 @@ def learned_policy(
 #: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row
 #: where ``rmp_gym/data/policies/<name>.zip`` exists (``training.train --ship <name>``).
 SHIPPED_METHODS = ("ppo_fast", "ppo_robust", "ppo_residual", "sac")
+#: The policies of ``time_plots.png``: the paper's controller, the two tuned ones, and
+#: the learned policies that balance from the paper's start (SAC does not).
+TIME_PLOT_POLICIES = (
+    "theorem1_paper",
+    "theorem1_tuned",
+    "theorem1_robust",
+    "ppo_robust",
+    "ppo_residual",
+)
 
 
 def shipped_method(name: str) -> LearnedPolicy:
@@ -331,7 +340,7 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
     fig, axes = plt.subplots(4, 2, figsize=(12, 12), sharex=True)
     panels: list[tuple[str, Any]] = [
         ("ρ − ρ_e (m)  [Fig. 5]", lambda x, u: x[:, 0] - rho_e),
-        ("tilt Φ (deg)  [Fig. 6]", None),
+        ("tilt Φ (deg, log scale)  [Fig. 6]", None),
         ("ρ̇ (m/s)  [Fig. 7]", lambda x, u: x[:, 1]),
         ("Ω_L (rad/s)  [Fig. 8]", lambda x, u: x[:, 11:14]),
         ("Ω_P (rad/s)  [Fig. 9]", None),
@@ -339,12 +348,16 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
         ("τ_L (N·m)  [Fig. 11]", lambda x, u: u[:, 1:4]),
         ("f_L (N)", lambda x, u: u[:, 0]),
     ]
-    styles = {"theorem1_paper": "-", "ppo": "--", "theorem1_tuned": ":"}
+    # One colour per policy, one line style per component (1, 2, 3).
+    dashes = ["-", "--", ":"]
     for ax, (title, f) in zip(axes.flat, panels, strict=True):
-        for name, rec in records.items():
+        for k, (name, rec) in enumerate(records.items()):
             x, u, t = rec["states"][:, 0, :], rec["inputs"][:, 0, :], rec["t"]
             if title.startswith("tilt"):
+                # On a log scale, floored at 1e-4°: the settled tilts differ by decades.
                 y = np.degrees(np.arctan2(np.hypot(x[:, 8], x[:, 9]), -x[:, 10]))
+                y = np.maximum(y, 1e-4)
+                ax.set_yscale("log")
             elif title.startswith("Ω_P"):
                 r_pl = x[:, 14:23].reshape(-1, 3, 3)
                 y = x[:, 23:26] + np.einsum("nji,nj->ni", r_pl, x[:, 11:14])
@@ -355,19 +368,18 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
                 ax.plot(
                     t,
                     y[:, j],
-                    styles.get(name, "-"),
-                    color=f"C{j}",
+                    dashes[j],
+                    color=f"C{k}",
                     lw=1.2,
                     label=f"{name}" if j == 0 else None,
                 )
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+    axes[0, 1].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     fig.suptitle(
-        "From the paper's start: Theorem 1 with the paper's gains (solid), PPO (dashed), "
-        "Theorem 1 tuned (dotted); colours = components"
+        "From the paper's start: colours = policies; components 1, 2, 3 solid, dashed, dotted"
     )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -525,7 +537,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         w.writerows(ep_rows)
     if not args.no_plots:
         records = {}
-        for name in ("theorem1_paper", "ppo", "theorem1_tuned", *SHIPPED_METHODS):
+        for name in TIME_PLOT_POLICIES:
             if name in policies:
                 _, rec = run_episodes(policies[name], {}, 1, args.seed, True, 1, record=True)
                 assert rec is not None  # record=True
