@@ -31,8 +31,7 @@ import yaml
 
 from rmp_gym import Theorem1Policy, make_gains
 from rmp_gym.conditions import CONDITIONS
-from rmp_gym.policies import ROBUST_GAINS
-from training.benchmark import TUNED_GAINS, run_episodes
+from training.benchmark import ROBUST_GAINS, TUNED_GAINS, run_episodes
 
 SEED, EPISODES = 100_000, 64
 #: The conditions of the robust objective: all but the paper's one start.
@@ -96,16 +95,12 @@ def main(argv: list[str] | None = None) -> None:
     value, label, gains, seen = best
     out = TUNED_GAINS if args.objective == "nominal" else ROBUST_GAINS
     how = f"grid search (tune_expert.py), {EPISODES} starts seeded {SEED}+i"
-    if args.objective == "nominal":
-        record: dict[str, Any] = {"how": how, "scales": label}
-        record |= {"mean_return": round(seen["mean_return"], 2), "success": seen["success"]}
-    else:
-        record = {"how": f"{how} in each of {', '.join(ROBUST_CONDITIONS)}", "scales": label}
-        record |= {
-            "mean_success": round(seen["mean_success"], 4),
-            "mean_return": round(seen["mean_return"], 2),
-            "success": seen["success"],
-        }
+    if args.objective == "robust":
+        how += f" in each of {', '.join(ROBUST_CONDITIONS)}"
+    record: dict[str, Any] = {"how": how, "scales": label}
+    if "mean_success" in seen:
+        record["mean_success"] = round(seen["mean_success"], 4)
+    record |= {"mean_return": round(seen["mean_return"], 2), "success": seen["success"]}
     record["gains"] = gains
     out.write_text(yaml.safe_dump(record, sort_keys=False))
     print(f"best {label}: {seen} -> {out}")
