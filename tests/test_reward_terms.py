@@ -155,10 +155,10 @@ def test_vector_env_layout_is_sync_vector_envs(mode: AutoresetMode) -> None:
             finals += 1
             _compare(info["final_info"], info_r["final_info"])
             done = info["_final_info"]
-            total = sum(info["final_info"]["reward_terms"][k] for k in NAMES)
+            total = np.sum([info["final_info"]["reward_terms"][k] for k in NAMES], axis=0)
             np.testing.assert_allclose(total[done], reward[done], rtol=0, atol=F32_HALF_ULP)
         else:
-            total = sum(info["reward_terms"][k] for k in NAMES)
+            total = np.sum([info["reward_terms"][k] for k in NAMES], axis=0)
             np.testing.assert_allclose(total, reward, rtol=0, atol=F32_HALF_ULP)
     if mode == AutoresetMode.SAME_STEP:
         assert finals >= 2
