@@ -21,6 +21,8 @@ pytest.importorskip(
 
 from training import sweep
 
+pytestmark = pytest.mark.serial
+
 REPO = Path(__file__).resolve().parent.parent
 FILES = ("model.zip", "vecnormalize.npz", "config.yml", "summary.json", "curve.json")
 TIMEOUT_S = 240  # a hung Ray start fails the test instead of CI
