@@ -53,6 +53,8 @@ class LearnedPolicy:
     of ``VecNormalize`` is read only with ``allow_pickle=True``, for a file you made
     yourself: a pickle runs whatever code it carries. ``check_digest``: verify every file
     against its folder's ``SHA256SUMS`` first (the shipped policies have one).
+    ``predict(deterministic=True)`` acts through :class:`rmp_gym.mlp.MLPActor`: the same
+    actions on every run, whatever the load and the threads.
     """
 
     def __init__(
@@ -65,6 +67,7 @@ class LearnedPolicy:
     ):
         import rmp_gym
         from rmp_gym.artifacts import load_normalization, load_policy, verify
+        from rmp_gym.mlp import MLPActor
 
         # Env options the policy acts through (e.g. the residual expert), merged into
         # the configuration of the envs it is evaluated on.
@@ -76,6 +79,10 @@ class LearnedPolicy:
             spaces.action_space,
             check_digest=check_digest,
         )
+        # Deterministic actions in float64 in one fixed order, bit-identical between runs
+        # and thread counts (SB3's float32 torch forward is not; they agree to float32
+        # rounding).
+        self.actor = MLPActor.from_sb3(self.policy)
         self.normalize: Any = None
         if vecnormalize_path is not None:
             vn = Path(vecnormalize_path)
@@ -96,6 +103,8 @@ class LearnedPolicy:
         obs = np.asarray(observation, dtype=np.float32)
         if self.normalize is not None:
             obs = self.normalize(obs)
+        if deterministic:  # the same actions on every run (rmp_gym.mlp)
+            return self.actor(obs), state
         action, state = self.policy.predict(
             obs, state=state, episode_start=episode_start, deterministic=deterministic
         )

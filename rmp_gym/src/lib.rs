@@ -9,6 +9,7 @@ mod config;
 mod convert;
 mod env;
 mod errors;
+mod mlp;
 mod outputs;
 mod physics;
 mod pyserde;
@@ -48,6 +49,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::PyEnvConfig>()?;
     m.add_class::<env::PyBatchEnv>()?;
     m.add_class::<physics::Theorem1Expert>()?;
+    m.add_class::<mlp::MlpActor>()?;
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
     m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
     m.add("STATE_LEN", convert::STATE_LEN)?;

@@ -1,6 +1,7 @@
-//! Control: Theorem 1's law and its Morse–Lyapunov function.
+//! Control: Theorem 1's law and its Morse–Lyapunov function; a learned policy's actor.
 
 mod gains;
+pub mod mlp;
 mod theorem1;
 
 pub use gains::{Gains, Phi, Targets};

@@ -358,6 +358,22 @@ class Theorem1Expert:
     def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """Actions (``N × 7``) for observations (``N × 32``), mapped into the action box."""
 
+class MlpActor:
+    """A learned actor's dense layers, evaluated in float64 in one fixed order."""
+
+    def __new__(
+        cls,
+        layers: Sequence[tuple[NDArray[np.float64], NDArray[np.float64], str | None]],
+        squash: bool = False,
+    ) -> MlpActor: ...
+    @property
+    def inputs(self) -> int: ...
+    @property
+    def outputs(self) -> int: ...
+    def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Actions (``N × outputs``, clipped to ``[-1, 1]``) for observations
+        (``N × inputs``)."""
+
 def com(state: NDArray[np.float64], params: _ParamsLike = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (3 values)."""
 
