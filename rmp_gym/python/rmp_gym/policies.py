@@ -21,15 +21,34 @@ carries. :func:`load` does neither: every file is checked against the folder's
 ``SHA256SUMS`` first, and :mod:`rmp_gym.artifacts` reads the weights and the statistics
 as data only.
 
+A residual policy (``ppo_residual``: trained with the env option ``residual``, so that
+its network's action is added to Theorem 1's) computes that expert term itself, from the
+observation: Theorem 1 with the gains of its card, plus ``scale`` times the network's
+action, clipped to the box as the core clips. It therefore acts correctly on a plain
+``gymnasium.make(policy.env_id)`` env, single or vector, and its actions are bit for bit
+those that the env-side residual would apply (on an env with the card's action limits).
+``load(name, expert="env")`` gives the network's action alone instead, for an env that
+adds the expert itself (``make_env()`` then builds one); such a policy acts only through
+those env options, and ``predict(obs, env=env)`` / :meth:`ShippedPolicy.check_env` refuse
+an env without them, as the policy-side one refuses an env that adds the expert a
+second time.
+
+:func:`make_env` (``ShippedPolicy.make_env``) builds the env a policy was trained for:
+its ``env_id`` with the card's ``env_kwargs`` (the training task: its rewards,
+disturbances and randomisation), your overrides merged in.
+
 Example::
 
     import gymnasium as gym
     from rmp_gym import policies
-    policies.available()                      # ['ppo_rmpbalance']
-    policy = policies.load("ppo_rmpbalance")
-    env = gym.make("RMPBalance-v0")
-    obs, _ = env.reset(seed=0)
-    action, _ = policy.predict(obs, deterministic=True)
+    policies.available()        # ['ppo_fast', 'ppo_residual', 'ppo_rmpbalance', ...]
+    for name in ("ppo_rmpbalance", "ppo_residual"):
+        policy = policies.load(name)
+        env = gym.make(policy.env_id)           # the plain env of its id
+        obs, _ = env.reset(seed=0)
+        action, _ = policy.predict(obs, deterministic=True)
+    trained_on = policies.make_env("ppo_residual")   # its training task
+    venv = policies.make_env("ppo_residual", num_envs=16, obs_noise_std=0.0)
 
     from rmp_gym import Theorem1Policy
     expert = Theorem1Policy(env, gains=policies.theorem1_tuned_gains())
@@ -38,9 +57,10 @@ Example::
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +73,7 @@ __all__ = [
     "ShippedPolicy",
     "available",
     "load",
+    "make_env",
     "metadata",
     "theorem1_robust",
     "theorem1_robust_gains",
@@ -108,26 +129,143 @@ def metadata(name: str) -> dict[str, Any]:
     return _yaml(path) if path.exists() else {}
 
 
+def env_kwargs_of(info: Mapping[str, Any]) -> dict[str, Any]:
+    """The env keywords a policy's card records (``config.env_kwargs``; the newer cards
+    also repeat them at the top level)."""
+    from rmp_gym.config import thaw
+
+    kw = (info.get("config") or {}).get("env_kwargs") or info.get("env_kwargs") or {}
+    return dict(thaw(kw))
+
+
+ExpertSide = Literal["policy", "env"]
+
+
 class ShippedPolicy:
     """A shipped SB3 policy that acts on raw observations (see the module).
 
     ``predict(obs, ...)`` follows SB3's signature and returns ``(actions, state)``, the
     actions clipped to the action box ``[-1, 1]``; calling the policy, ``policy(obs)``,
     gives the deterministic actions alone, as :class:`rmp_gym.Theorem1Policy`'s.
+
+    A policy trained over the residual expert (its card's ``residual.enabled``) adds
+    Theorem 1's action itself (``expert="policy"``, the default of :func:`load`): the
+    action is ``clip(a_T1(o) + scale · a_net(o), −1, 1)``, with ``a_T1`` Theorem 1 on the
+    observation ``o`` with the card's gains and nominal task, mapped into the card's action
+    box, and the sum in float64 rounded to float32, as the core computes it. With
+    ``expert="env"`` it gives ``a_net`` alone and needs an env with the card's
+    ``residual`` and ``gains`` options (:attr:`env_options`).
     """
 
     def __init__(
-        self, name: str, model: Any, normalizer: ObsNormalization | None, info: dict[str, Any]
+        self,
+        name: str,
+        model: Any,
+        normalizer: ObsNormalization | None,
+        info: dict[str, Any],
+        expert: ExpertSide = "policy",
     ):
+        if expert not in ("policy", "env"):
+            raise ValueError(f"expert: expected 'policy' or 'env', got {expert!r}")
         self.name = name
         self.model = model
         self.normalizer = normalizer
         self.metadata = info
+        self.expert_side: ExpertSide = expert
+        kw = env_kwargs_of(info)
+        self._trained_residual = dict(kw.get("residual") or {})
+        self._expert: Any = None
+        self._scale = 1.0
+        if self.trained_with_residual and expert == "policy":
+            from rmp_gym.experts import Theorem1Policy
+
+            config = self.trained_config()
+            self._expert = Theorem1Policy(config)
+            self._scale = float(config["residual"]["scale"])
 
     @property
     def env_id(self) -> str | None:
         """The env id the policy was trained on (from its metadata)."""
         return self.metadata.get("env_id")
+
+    @property
+    def trained_with_residual(self) -> bool:
+        """Whether the policy was trained over the residual expert (env option
+        ``residual``), so that its network's action is a correction to Theorem 1's."""
+        return bool(self._trained_residual.get("enabled", False))
+
+    @property
+    def env_options(self) -> dict[str, Any]:
+        """The env options the policy acts through, which an env must have for it to act
+        as it was trained: the card's ``residual`` and ``gains`` for a residual policy
+        loaded with ``expert="env"``; ``{}`` for every other (it acts on any env of its
+        task, the plain ``gymnasium.make(env_id)`` included)."""
+        if not (self.trained_with_residual and self.expert_side == "env"):
+            return {}
+        kw = env_kwargs_of(self.metadata)
+        return {k: kw[k] for k in ("residual", "gains") if k in kw}
+
+    def trained_config(self) -> dict[str, Any]:
+        """The complete configuration of the task the policy was trained on: its env id's
+        preset with the card's ``env_kwargs`` merged in."""
+        from rmp_gym import TASKS
+        from rmp_gym.config import preset_config
+
+        task = TASKS.get(self.env_id or "", "balance")
+        return preset_config(task, **env_kwargs_of(self.metadata))
+
+    def make_env(self, num_envs: int | None = None, **overrides: Any) -> Any:
+        """The env the policy was trained for, see :func:`make_env`."""
+        return _make_env(self.name, self.metadata, self._expert is not None, num_envs, overrides)
+
+    def check_env(self, env: Any) -> None:
+        """Refuse (``ValueError``) an env the policy cannot act on as trained: one without
+        the env options it acts through (:attr:`env_options`), or, for a policy that adds
+        Theorem 1's action itself, an env whose residual option would add it again (and a
+        warning where the env's model, parameters, targets or action limits are not the
+        trained task's: the policy's expert term is then not the env's). The env is any
+        that :class:`rmp_gym.Theorem1Policy` takes (wrapped or not, single or vector,
+        Gymnasium's or SB3's), with raw observations."""
+        from rmp_gym.config import make_gains
+        from rmp_gym.experts import _config_of
+
+        config = _config_of(env)
+        if self._expert is not None and config["residual"]["enabled"]:
+            raise ValueError(
+                f"env: its residual option adds Theorem 1's action, and {self.name} adds it "
+                f"itself; use an env without it (gymnasium.make({self.env_id!r}) or "
+                f"policies.make_env({self.name!r})), or load({self.name!r}, expert='env')"
+            )
+        if self._expert is not None:
+            trained = self.trained_config()
+            other = [k for k in ("model", "params", "targets", "action") if config[k] != trained[k]]
+            if other:
+                import warnings
+
+                warnings.warn(
+                    f"env: its {', '.join(other)} differ from the task {self.name} was trained "
+                    "on; the policy's Theorem 1 term uses the trained task's nominal values "
+                    "(and action box), so it is not what the env's own residual option would "
+                    f"add; load({self.name!r}, expert='env') on an env with that option "
+                    "adds the env's",
+                    stacklevel=3,
+                )
+        want = self.env_options
+        if not want:
+            return
+        missing = []
+        residual = {"enabled": False, "scale": 1.0, **want.get("residual", {})}
+        if config["residual"] != residual:
+            missing.append(f"residual={residual}")
+        if "gains" in want and config["gains"] != make_gains(want["gains"]):
+            missing.append("gains=<the card's>")
+        if missing:
+            raise ValueError(
+                f"env: {self.name} (expert='env') acts only through the env options "
+                f"{', '.join(missing)}, which this env lacks; build it with "
+                f"policies.make_env({self.name!r}, ...) or load the policy with "
+                "expert='policy', which adds Theorem 1's action itself"
+            )
 
     def predict(
         self,
@@ -135,7 +273,13 @@ class ShippedPolicy:
         state: Any = None,
         episode_start: Any = None,
         deterministic: bool = True,
+        *,
+        env: Any = None,
     ) -> tuple[NDArray[np.float32], Any]:
+        """Actions for one raw observation ``(32,)`` or a batch ``(N, 32)`` (SB3's
+        signature); ``env``, if given, is checked first (:meth:`check_env`)."""
+        if env is not None:
+            self.check_env(env)
         obs = np.asarray(observation, dtype=np.float32)
         if obs.shape[-1:] != (32,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation: expected shape (32,) or (N, 32), got {obs.shape}")
@@ -145,19 +289,35 @@ class ShippedPolicy:
             episode_start=episode_start,
             deterministic=deterministic,
         )
-        return np.clip(action, -1.0, 1.0).astype(np.float32), state
+        # As the env's own input check: clipped to the box, then float32.
+        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        if self._expert is not None:
+            # The core's residual (env/action.rs, applied_action_within): the sum in f64,
+            # rounded to f32, then clipped (action_to_input clamps in f32).
+            expert = self._expert(obs)
+            total = expert.astype(np.float64) + self._scale * action.astype(np.float64)
+            action = np.clip(total.astype(np.float32), np.float32(-1.0), np.float32(1.0))
+        return action, state
 
     def __call__(self, observation: Any) -> NDArray[np.float32]:
         return self.predict(observation, deterministic=True)[0]
 
     def __repr__(self) -> str:
-        return f"ShippedPolicy({self.name!r}, env_id={self.env_id!r})"
+        extra = f", expert={self.expert_side!r}" if self.trained_with_residual else ""
+        return f"ShippedPolicy({self.name!r}, env_id={self.env_id!r}{extra})"
 
 
-def load(name: str) -> ShippedPolicy:
+def load(name: str, *, expert: ExpertSide = "policy") -> ShippedPolicy:
     """Shipped policy ``name`` (one of :func:`available`), on the CPU: its files checked
     against their SHA-256 digests, then read as data (see the module's security note).
-    The policy class (PPO's, SAC's, TD3's) is the one the zip records."""
+    The policy class (PPO's, SAC's, TD3's) is the one the zip records.
+
+    ``expert`` matters only for a policy trained over the residual expert: ``"policy"``
+    (default), it adds Theorem 1's action itself and acts on a plain env; ``"env"``, it
+    gives its network's action alone, for an env with the card's ``residual`` and
+    ``gains`` options (:func:`make_env` builds one)."""
+    if expert not in ("policy", "env"):
+        raise ValueError(f"expert: expected 'policy' or 'env', got {expert!r}")
     model_path = _path(name, MODEL_SUFFIX)
     info = metadata(name)
     try:
@@ -169,15 +329,60 @@ def load(name: str) -> ShippedPolicy:
     from rmp_gym.config import make_config
     from rmp_gym.envs.base import spaces_for
 
-    env_kwargs = dict((info.get("config") or {}).get("env_kwargs") or {})
-    obs_space, act_space = spaces_for(make_config(**env_kwargs))
+    obs_space, act_space = spaces_for(make_config(**env_kwargs_of(info)))
     model = load_policy(model_path, obs_space, act_space, check_digest=True)
     vn_path = POLICY_DIR / (name + VECNORMALIZE_SUFFIX)
     normalizer = None
     if vn_path.exists():
         verify(vn_path)
         normalizer = load_normalization(vn_path)
-    return ShippedPolicy(name, model, normalizer, info)
+    return ShippedPolicy(name, model, normalizer, info, expert=expert)
+
+
+def _make_env(
+    name: str,
+    info: Mapping[str, Any],
+    adds_expert: bool,
+    num_envs: int | None,
+    overrides: Mapping[str, Any],
+) -> Any:
+    import gymnasium as gym
+
+    from rmp_gym.config import _merge
+
+    env_id = info.get("env_id")
+    if env_id is None:
+        raise ValueError(f"{name}: its card names no env_id")
+    kw = env_kwargs_of(info)
+    if adds_expert:
+        kw.pop("residual", None)  # the policy adds Theorem 1's action itself
+    kw = _merge(kw, overrides)
+    if adds_expert and (kw.get("residual") or {}).get("enabled"):
+        raise ValueError(
+            f"residual: {name} adds Theorem 1's action itself (expert='policy'); an env "
+            "with the residual option would add it a second time"
+        )
+    if num_envs is None:
+        return gym.make(env_id, **kw)
+    return gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kw)
+
+
+def make_env(
+    name: str, num_envs: int | None = None, *, expert: ExpertSide = "policy", **overrides: Any
+) -> Any:
+    """The env policy ``name`` was trained for: ``gymnasium.make(env_id, **env_kwargs)``
+    with the card's ``env_kwargs`` and ``overrides`` merged in key by key
+    (``make_env("ppo_robust", pushes={"probability": 0.0})``); with ``num_envs``, the
+    native vector env of ``gymnasium.make_vec`` (its keywords, ``autoreset_mode``,
+    ``threads``, among the overrides). For a residual policy the env's ``residual``
+    option is left out with ``expert="policy"`` (the default, as :func:`load`'s: the
+    policy adds Theorem 1's action itself) and kept with ``expert="env"``. Needs no
+    stable-baselines3."""
+    if expert not in ("policy", "env"):
+        raise ValueError(f"expert: expected 'policy' or 'env', got {expert!r}")
+    info = metadata(name)
+    trained = bool((env_kwargs_of(info).get("residual") or {}).get("enabled"))
+    return _make_env(name, info, trained and expert == "policy", num_envs, overrides)
 
 
 def theorem1_tuned() -> dict[str, Any]:
