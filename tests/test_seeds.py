@@ -132,3 +132,87 @@ def test_evaluate_keeps_earlier_learned_methods(
     (tmp_path / "scores.json").write_text(json.dumps(bad))
     with pytest.raises(ValueError, match="--keep"):
         seeds.main([*argv, "--keep"])
+
+
+def test_profile_legend_names_each_methods_own_line() -> None:
+    """Each legend entry of the performance profile is its method's line: the artist
+    whose data is that method's profile, in that method's colour from the one map every
+    plot shares; every method is in the legend; the y label lies inside the figure."""
+    import matplotlib.colors as mcolors
+    import matplotlib.pyplot as plt
+    from rliable import library as rly
+
+    from training.common import METHOD_COLORS, method_colors
+
+    rng = np.random.default_rng(0)
+    # Seven methods with distinct profiles, two of them not in the shared map.
+    names = ["ppo_robust", "sac", "ppo_residual", "ppo_fast", "theorem1_paper", "new_a", "new_b"]
+    success = {m: np.clip(rng.uniform(0.1 * i, 1.0, (5, 4)), 0, 1) for i, m in enumerate(names)}
+    success["sac"] = np.zeros((5, 4))
+    fig = seeds.profile_figure(success, reps=50)
+    try:
+        ax = fig.axes[0]
+        legend = ax.get_legend()
+        labels = [t.get_text() for t in legend.get_texts()]
+        assert labels == names
+        taus = np.linspace(0.0, 1.0, 41)
+        profiles, _ = rly.create_performance_profile(success, taus, reps=50)
+        colors = method_colors(names)
+        assert len(set(colors.values())) == len(names)
+        for handle, label in zip(legend.legend_handles, labels, strict=True):
+            line = next(ln for ln in ax.lines if ln.get_label() == label)
+            assert mcolors.same_color(handle.get_color(), line.get_color()), label
+            np.testing.assert_array_equal(line.get_ydata(), profiles[label])
+            assert mcolors.same_color(line.get_color(), colors[label]), label
+            if label in METHOD_COLORS:
+                assert mcolors.same_color(line.get_color(), METHOD_COLORS[label]), label
+        fig.canvas.draw()
+        box = ax.yaxis.label.get_window_extent(fig.canvas.get_renderer())  # type: ignore[attr-defined]
+        assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1
+        assert fig.bbox.y0 <= box.y0 and box.y1 <= fig.bbox.y1
+    finally:
+        plt.close(fig)
+
+
+def test_every_plot_takes_a_methods_colour_from_one_map(tmp_path: Path) -> None:
+    """The envelope and the time plots colour a method as the profile does."""
+    import matplotlib.colors as mcolors
+    import matplotlib.pyplot as plt
+
+    from training import benchmark
+    from training.common import METHOD_COLORS
+
+    seen: list[tuple[str, Any]] = []
+    real_savefig = plt.Figure.savefig
+
+    def grab(fig: Any, *args: Any, **kwargs: Any) -> None:
+        for ax in fig.axes:
+            seen.extend((ln.get_label(), ln.get_color()) for ln in ax.lines)
+        real_savefig(fig, *args, **kwargs)
+
+    rows = [
+        {"policy": p, "magnitude": m, "success": 0.5, "success_lo": 0.4, "success_hi": 0.6}
+        for p in ("theorem1_tuned", "ppo_residual")
+        for m in (1.0, 2.0)
+    ]
+    steps = 3
+    rec = {
+        "states": np.tile(rmp_physics_state(), (steps, 1, 1)),
+        "inputs": np.zeros((steps, 1, 7)),
+        "t": np.arange(steps) * 0.02,
+    }
+    cfg = __import__("rmp_gym").default_config()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(plt.Figure, "savefig", grab)
+        benchmark.envelope_plot(rows, tmp_path / "e.png")
+        benchmark.time_plots({"sac": rec, "theorem1_paper": rec}, cfg, tmp_path / "t.png")
+    labelled = [(n, c) for n, c in seen if not n.startswith("_")]
+    assert {n for n, _ in labelled} == {"theorem1_tuned", "ppo_residual", "sac", "theorem1_paper"}
+    for name, color in labelled:
+        assert mcolors.same_color(color, METHOD_COLORS[name]), name
+
+
+def rmp_physics_state() -> np.ndarray:
+    from rmp_gym import physics
+
+    return physics.paper_initial_state().to_array().reshape(1, -1)

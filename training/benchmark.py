@@ -46,6 +46,7 @@ from training.common import (
     SHIPPED_SWINGUP_VECNORM,
     SHIPPED_VECNORM,
     LearnedPolicy,
+    method_colors,
 )
 
 TUNED_GAINS = policies_data.TUNED_GAINS  # package data: rmp_gym.policies.theorem1_tuned_gains()
@@ -348,10 +349,12 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
         ("τ_L (N·m)  [Fig. 11]", lambda x, u: u[:, 1:4]),
         ("f_L (N)", lambda x, u: u[:, 0]),
     ]
-    # One colour per policy, one line style per component (1, 2, 3).
+    # One colour per policy (the same as in every other plot), one line style per
+    # component (1, 2, 3).
     dashes = ["-", "--", ":"]
+    colors = method_colors(records)
     for ax, (title, f) in zip(axes.flat, panels, strict=True):
-        for k, (name, rec) in enumerate(records.items()):
+        for name, rec in records.items():
             x, u, t = rec["states"][:, 0, :], rec["inputs"][:, 0, :], rec["t"]
             if title.startswith("tilt"):
                 # On a log scale, floored at 1e-4°: the settled tilts differ by decades.
@@ -369,7 +372,7 @@ def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], p
                     t,
                     y[:, j],
                     dashes[j],
-                    color=f"C{k}",
+                    color=colors[name],
                     lw=1.2,
                     label=f"{name}" if j == 0 else None,
                 )
@@ -393,14 +396,15 @@ def envelope_plot(env_rows: list[dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for name in dict.fromkeys(r["policy"] for r in env_rows):
+    colors = method_colors(r["policy"] for r in env_rows)
+    for name, color in colors.items():
         rows = [r for r in env_rows if r["policy"] == name]
         m = [r["magnitude"] for r in rows]
         s = np.array([r["success"] for r in rows])
         lo = np.array([r["success_lo"] for r in rows])
         hi = np.array([r["success_hi"] for r in rows])
-        ax.plot(m, 100 * s, "o-", label=name)
-        ax.fill_between(m, 100 * lo, 100 * hi, alpha=0.15)
+        ax.plot(m, 100 * s, "o-", color=color, label=name)
+        ax.fill_between(m, 100 * lo, 100 * hi, color=color, alpha=0.15)
     ax.set_xlabel("push impulse (N·s), 0.5 % chance per step")
     ax.set_ylabel("success rate (%)")
     ax.set_title("Balance envelope")

@@ -262,7 +262,11 @@ def _report(reps: int) -> str:
     return text
 
 
-def profile_plot(success: dict[str, np.ndarray], path: Path, reps: int) -> None:
+def profile_figure(success: dict[str, np.ndarray], reps: int) -> Any:
+    """The performance profile of each method (``rliable``), with its 95 % band, in the
+    method's colour (:func:`training.common.method_colors`); every line is labelled with
+    its method, and the legend is built from the lines (not from the list of names, which
+    matplotlib would hand to the artists in the order drawn: line, band, line, band…)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -270,21 +274,32 @@ def profile_plot(success: dict[str, np.ndarray], path: Path, reps: int) -> None:
     from rliable import library as rly
     from rliable import plot_utils
 
+    from training.common import method_colors
+
     taus = np.linspace(0.0, 1.0, 41)
     profiles, cis = rly.create_performance_profile(success, taus, reps=reps)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     plot_utils.plot_performance_profiles(
         profiles,
         taus,
         performance_profile_cis=cis,
-        colors=dict(zip(profiles, [f"C{i}" for i in range(len(profiles))], strict=True)),
+        colors=method_colors(profiles),
         xlabel=r"success rate $\tau$",
-        ylabel=r"fraction of runs × conditions with success $> \tau$",
+        ylabel=r"fraction of runs × conditions" + "\n" + r"with success $> \tau$",
+        labelsize="medium",
+        ticklabelsize="small",
         ax=ax,
     )
-    ax.legend(list(profiles), fontsize=8, loc="lower left")
-    ax.set_title("Performance profiles over seeds and conditions (95 % CIs)")
+    ax.legend(handles=list(ax.lines), fontsize=8, loc="lower left")
+    ax.set_title("Performance profiles over seeds and conditions (95 % CIs)", fontsize=10)
     fig.tight_layout()
+    return fig
+
+
+def profile_plot(success: dict[str, np.ndarray], path: Path, reps: int) -> None:
+    import matplotlib.pyplot as plt
+
+    fig = profile_figure(success, reps)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
