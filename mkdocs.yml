@@ -1,6 +1,8 @@
 # The docs site: `pip install ".[docs]"`, then `mkdocs build --strict` (what CI runs) or
 # `mkdocs serve`. docs/hooks.py generates one page per registered environment from the
-# Rust config structs and adds rmp_core's rustdoc (built by cargo doc) under rustdoc/.
+# Rust config structs, one API page per public module, and adds rmp_core's rustdoc (built
+# by cargo doc) under rustdoc/; without cargo (or with RMP_DOCS_RUSTDOC=skip) it skips
+# rustdoc and says so.
 site_name: rmp-gym
 site_description: The Reaction Mass Pendulum as a Gymnasium / stable-baselines3 environment, with a Rust core
 docs_dir: docs
@@ -20,7 +22,7 @@ nav:
   - Examples: examples.md
   - Errata: errata.md
   - Reliability: reliability.md
-  - Python API: api.md
+  - Python API: []  # filled by docs/hooks.py: api.md, then one page per public module
   - Rust API: rust.md
   - Architecture: architecture.md  # ARCHITECTURE.md, brought in by docs/hooks.py
   - Citing: citing.md

@@ -21,6 +21,7 @@ import argparse
 import inspect
 import json
 import re
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -444,6 +445,71 @@ def _link_notes(s: str) -> str:
     return s.replace("NOTES.md", "[errata](../errata.md)")
 
 
+_INTRA_LINK = re.compile(r"\[`?((?:[A-Za-z_]\w*::)*[A-Za-z_]\w*(?:\(\))?)`?\](?![(\[])")
+
+
+def _section_paths(src: RustSource) -> dict[str, str]:
+    """Each config struct's field path (``SuccessCriteria`` -> ``success``), by the root
+    struct's fields."""
+    out = {ROOT_STRUCT: ""}
+    for f in src.structs[ROOT_STRUCT].fields:
+        if f.type in src.structs:
+            out.setdefault(f.type, f.name)
+    return out
+
+
+def _resolve_link(target: str, src: RustSource) -> str | None:
+    """What a rustdoc intra-doc link to ``target`` reads as on the page, or ``None`` for a
+    target this generator does not know (the page then refuses to build)."""
+    parts = target.removesuffix("()").split("::")
+    if parts[0] in ("crate", "self", "super"):
+        parts = parts[1:]
+    name = parts[-1]
+    if name in src.consts:  # a named bound (`bounds::MAX_DT`): its value
+        return _expr(name, src.consts)
+    sections = _section_paths(src)
+    if len(parts) == 1 and name in sections:  # a config struct: its section
+        return f"`{sections[name]}`" if sections[name] else f"`{name}`"
+    if len(parts) >= 2 and parts[-2] in src.structs:
+        owner = src.structs[parts[-2]]
+        if any(f.name == name for f in owner.fields) and parts[-2] in sections:
+            prefix = sections[parts[-2]]
+            return f"`{prefix}.{name}`" if prefix else f"`{name}`"
+        return f"`{parts[-2]}::{name}`"  # a method or associated item: its Rust name
+    if len(parts) >= 2 and parts[-2] in src.enums:
+        variant = _snake(name)
+        if any(v.name == variant for v in src.enums[parts[-2]].variants):
+            return f'`"{variant}"`'
+    if name in src.structs or name in src.enums or (len(parts) > 1 and name.islower()):
+        return f"`{name}`"  # another Rust item (a struct, an enum, a function): its name
+    return None
+
+
+def resolve_links(text: str, src: RustSource) -> str:
+    """Rustdoc's intra-doc links (``[`bounds::MAX_DT`]``, ``[`SuccessCriteria`]``,
+    ``[`TiltSampling::Sphere`]``) as the page reads them: a constant's value, a config
+    field's or section's path, a variant's serde name, another item's name in code. An
+    unknown target is left as it is, for :func:`check_no_links` to refuse."""
+
+    def sub(m: re.Match[str]) -> str:
+        got = _resolve_link(m.group(1), src)
+        return m.group(0) if got is None else got
+
+    return _INTRA_LINK.sub(sub, text)
+
+
+def leftover_links(markdown: str) -> list[str]:
+    """The ``[`…`]`` (or ``[a::b]``) links of a Markdown page outside its code (fenced
+    blocks, inline code spans) that no Markdown link or resolution replaced."""
+    text = re.sub(r"```.*?```", "", markdown, flags=re.DOTALL)
+    # Left to right, a link or a code span, whichever starts first: a backtick inside a
+    # link does not open a code span.
+    tokens = re.finditer(
+        r"(?P<link>\[(?:`[^`\n]+`|(?:[A-Za-z_]\w*::)+\w+)\](?![(\[]))|`[^`\n]*`", text
+    )
+    return [m.group("link") for m in tokens if m.group("link")]
+
+
 def config_reference(defaults: dict[str, Any], src: RustSource | None = None) -> str:
     """The Markdown tables of every field of ``EnvConfig``, one per sub-struct."""
     src = src or parse_rust()
@@ -473,9 +539,9 @@ def config_reference(defaults: dict[str, Any], src: RustSource | None = None) ->
     for title, doc, default_doc, leaves in sections:
         out += [f"### {title}", ""]
         if doc:
-            out += [_link_notes(doc), ""]
+            out += [_link_notes(resolve_links(doc, src)), ""]
         if default_doc:
-            out += [f"Defaults: {_link_notes(default_doc)}", ""]
+            out += [f"Defaults: {_link_notes(resolve_links(default_doc, src))}", ""]
         group = title.strip("`").removesuffix(".*")
         if group in by_path:
             rules = "; ".join(describe(c, src.consts) for c in by_path[group])
@@ -488,7 +554,7 @@ def config_reference(defaults: dict[str, Any], src: RustSource | None = None) ->
                     f'`"{v.name}"`: {v.doc.split(chr(10))[0]}' for v in src.enums[f.type].variants
                 )
             bounds = "; ".join(describe(c, src.consts) for c in by_path.get(path, [])) or "—"
-            meaning = _link_notes(_cell(meaning))
+            meaning = _link_notes(_cell(resolve_links(meaning, src)))
             default = _cell(format_value(_get(defaults, path)))
             out.append(
                 f"| `{path}` | {meaning} | {unit_of(f.doc)} | {_type_text(f, src)} "
@@ -499,8 +565,17 @@ def config_reference(defaults: dict[str, Any], src: RustSource | None = None) ->
 
 
 def _rst_to_md(doc: str) -> str:
-    """The env modules' docstrings are Markdown with reST roles; drop the roles."""
-    return re.sub(r":(?:class|func|meth|mod|attr):`([^`]+)`", r"`\1`", inspect.cleandoc(doc))
+    """The env modules' docstrings are Markdown with reST roles and literal blocks: the
+    roles become code, and a paragraph ending ``::`` before an indented block ends ``:``
+    before a fenced Python block (reST's ``text ::`` form: no colon)."""
+    text = re.sub(r":(?:class|func|meth|mod|attr):`([^`]+)`", r"`\1`", inspect.cleandoc(doc))
+
+    def block(m: re.Match[str]) -> str:
+        lead = "" if m.group(1).endswith(" ") else ":"
+        body = textwrap.dedent(m.group(2)).strip("\n")
+        return f"{m.group(1).rstrip()}{lead}\n\n```python\n{body}\n```\n\n"
+
+    return re.sub(r"([^\n]*?)::\n\n((?:(?: {4,}[^\n]*)?\n)+)", block, text)
 
 
 def env_ids() -> list[str]:
@@ -526,6 +601,32 @@ def env_defaults(env_id: str) -> dict[str, Any]:
     return rmp_gym.preset_config(rmp_gym.TASKS.get(env_id, "balance"), **overrides)
 
 
+def _bounds(space: Any) -> str:
+    """A Box's bounds as a person writes them: one interval when every component has the
+    same, else the range the components span and where each is listed."""
+    import numpy as np
+
+    lo, hi = np.asarray(space.low, dtype=float), np.asarray(space.high, dtype=float)
+    if np.all(lo == lo.flat[0]) and np.all(hi == hi.flat[0]):
+        return f"[{_num(float(lo.flat[0]))}, {_num(float(hi.flat[0]))}] each"
+    return (
+        f"per component, within [{_num(float(lo.min()))}, {_num(float(hi.max()))}] "
+        "(see [Observation Space](#observation-space))"
+    )
+
+
+def space_table(act: Any, obs: Any) -> str:
+    """The spaces as Gymnasium's env pages give them: a table of each space's kind, shape,
+    dtype and bounds (a numpy repr of 32 bounds breaks a Markdown line into lists)."""
+    rows = ["| space | kind | shape | dtype | bounds |", "|---|---|---|---|---|"]
+    for name, space in (("Action space", act), ("Observation space", obs)):
+        rows.append(
+            f"| {name} | `{type(space).__name__}` | `{tuple(space.shape)}` "
+            f"| `{space.dtype}` | {_bounds(space)} |"
+        )
+    return "\n".join(rows)
+
+
 def env_page(env_id: str, src: RustSource | None = None) -> str:
     """The whole Markdown page of one environment."""
     import gymnasium as gym
@@ -549,8 +650,7 @@ def env_page(env_id: str, src: RustSource | None = None) -> str:
         f"vector entry point `{spec.vector_entry_point}` · "
         f"`max_episode_steps={spec.max_episode_steps}`",
         "",
-        f"- Action space: `{act}`",
-        f"- Observation space: `{obs}`",
+        space_table(act, obs),
         "",
         body.strip(),
         "",
@@ -567,7 +667,14 @@ def env_page(env_id: str, src: RustSource | None = None) -> str:
         "```",
         "",
     ]
-    return "\n".join(lines)
+    page = "\n".join(lines)
+    left = leftover_links(page)
+    if left:
+        raise ValueError(
+            f"{env_id}: unresolved rustdoc links on its page: {sorted(set(left))}; teach "
+            "scripts/env_docs.py's resolve_links their targets, or write them out"
+        )
+    return page
 
 
 def page_name(env_id: str) -> str:

@@ -109,7 +109,8 @@ side, with ``width``, ``height``, ``overlay``). An unknown option or a bad value
 
     gym.make("RMPBalance-v0", render_mode="rgb_array",
              render_options={"width": 640, "height": 480, "camera": "front", "overlay": True})
- ``env.unwrapped.config`` reports the complete
+
+``env.unwrapped.config`` reports the complete
 configuration, read-only (``TypeError`` on an edit, which the env would not see;
 ``copy.deepcopy`` gives a plain copy). ``env.unwrapped.set_config(...)`` changes the task
 from the next reset (see :meth:`CoreBacked.set_config`), for curricula; it cannot change
