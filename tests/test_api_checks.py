@@ -14,6 +14,7 @@ from gymnasium.vector import AutoresetMode
 
 import rmp_gym
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv, Theorem1Policy
+from rmp_gym.envs.base import EpisodeDurationWarning
 
 ENV_ID = "RMPBalance-v0"
 MODELS = ("full", "fixed_masses", "two_dof_ankle")
@@ -167,7 +168,8 @@ def test_observations_lie_in_the_box() -> None:
 
 
 def test_config_reports_keyword_overrides() -> None:
-    env = gym.make(ENV_ID, obs_noise_std=0.01, params={"m_l": 1.0}, dt=0.01)
+    with pytest.warns(EpisodeDurationWarning, match="dt"):
+        env = gym.make(ENV_ID, obs_noise_std=0.01, params={"m_l": 1.0}, dt=0.01)
     cfg = env.unwrapped.config
     default = rmp_gym.default_config()
     assert cfg["obs_noise_std"] == 0.01

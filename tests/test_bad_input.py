@@ -373,6 +373,7 @@ def test_physics_bad_inputs_and_steps() -> None:
             "action": {"f_l": [-2000.0, 2000.0], "tau_l": [2000.0] * 3, "u_s": [2000.0] * 3},
             "dt": 0.1,
             "substeps": 1,
+            "max_episode_steps": 1000,
         },
     ],
     ids=["default", "violent"],

@@ -75,8 +75,10 @@ def test_signature_lists_every_config_field(name: str) -> None:
 @pytest.mark.parametrize("name", CONSTRUCTORS)
 def test_keywords_reach_the_config(name: str) -> None:
     cls, preset = CONSTRUCTORS[name]
-    env = cls(dt=0.01, start={"max_tilt_deg": 20.0}, params=None)
-    want = rmp_gym.preset_config(preset, dt=0.01, start={"max_tilt_deg": 20.0})
+    env = cls(dt=0.01, max_episode_steps=500, start={"max_tilt_deg": 20.0}, params=None)
+    want = rmp_gym.preset_config(
+        preset, dt=0.01, max_episode_steps=500, start={"max_tilt_deg": 20.0}
+    )
     assert rmp_gym.config.thaw(env.config) == want
     assert rmp_gym.config.thaw(cls().config) == rmp_gym.preset_config(preset)
     with pytest.raises(ValueError, match=r"^dtt: unknown field `dtt`, expected one of `model`"):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import re
+import warnings
 from typing import Any
 
 import gymnasium as gym
@@ -17,6 +18,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormali
 
 import rmp_gym
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv, Theorem1Policy
+from rmp_gym.envs.base import EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 ENV_ID = "RMPBalance-v0"
@@ -40,13 +42,16 @@ def _rollout_length(env: Any, seed: int, limit: int) -> int:
 @pytest.mark.parametrize(("dt", "fps"), [(0.02, 50), (0.01, 100), (0.04, 25), (0.03, 1 / 0.03)])
 def test_render_fps_follows_dt(dt: float, fps: float) -> None:
     """One frame per control step: a simulated second is a second of video."""
-    envs = [
-        RMPBalanceEnv(dt=dt),
-        gym.make(ENV_ID, dt=dt),
-        RMPBalanceVectorEnv(2, dt=dt),
-        gym.make_vec(ENV_ID, num_envs=2, dt=dt),
-        RMPVecEnv(2, dt=dt),
-    ]
+    with warnings.catch_warnings():
+        # dt alone changes the episode's duration, which is not what this is about.
+        warnings.simplefilter("ignore", EpisodeDurationWarning)
+        envs = [
+            RMPBalanceEnv(dt=dt),
+            gym.make(ENV_ID, dt=dt),
+            RMPBalanceVectorEnv(2, dt=dt),
+            gym.make_vec(ENV_ID, num_envs=2, dt=dt),
+            RMPVecEnv(2, dt=dt),
+        ]
     for env in envs:
         assert env.metadata["render_fps"] == pytest.approx(fps, rel=1e-12), type(env)
     # The class default is untouched by an instance's dt.

@@ -268,3 +268,27 @@ def test_missing_mujoco_gives_a_clear_import_error(monkeypatch: pytest.MonkeyPat
     monkeypatch.delitem(sys.modules, "rmp_gym.humanoid")
     with pytest.raises(ImportError, match=r"rmp-gym\[humanoid\]"):
         importlib.import_module("rmp_gym.humanoid")
+
+
+def test_made_env_reports_the_time_limit_it_has() -> None:
+    """``fit.make_env()`` (``gym.make`` with ``fit.make_kwargs``): the TimeLimit's
+    ``max_episode_steps`` and the env's config agree, at the robot's length (not the
+    task's 1000); the vector env's too. ``gym.make(**fit.env_kwargs)`` alone did not."""
+    fit = humanoid.fit(humanoid.gymnasium_asset("humanoid.xml"))
+    steps = fit.env_kwargs["max_episode_steps"]
+    assert steps != rmp_gym.default_config()["max_episode_steps"]
+    env = fit.make_env()
+    assert env.spec is not None and env.spec.max_episode_steps == steps
+    assert env.unwrapped.config["max_episode_steps"] == steps
+    assert env.unwrapped.config == rmp_gym.make_config(fit.env_kwargs)
+    venv = fit.make_env(num_envs=2)
+    assert venv.unwrapped.config["max_episode_steps"] == steps
+    # The TimeLimit truncates at the robot's length.
+    policy = rmp_gym.Theorem1Policy(env)
+    obs, _ = env.reset(seed=0)
+    n, truncated = 0, False
+    while not truncated:
+        obs, _, terminated, truncated, _ = env.step(policy(obs))
+        n += 1
+        assert not terminated and n <= steps
+    assert n == steps

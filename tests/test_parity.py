@@ -79,7 +79,8 @@ CASES: dict[str, dict[str, Any]] = {
     "default": {},
     "fixed_masses": {"model": "fixed_masses"},
     "two_dof_ankle": {"model": "two_dof_ankle"},
-    "rk4": {"integrator": "rk4", "dt": 0.01, "substeps": 3},
+    # (a dt with its episode length, which gym.make would take for its TimeLimit)
+    "rk4": {"integrator": "rk4", "dt": 0.01, "substeps": 3, "config": {"max_episode_steps": 2000}},
     "params": {
         "params": {"m_l": 3.1, "j_l0": [[0.6, 0.0, 0.0], [0.0, 0.5, 0.01], [0.0, 0.01, 0.3]]}
     },

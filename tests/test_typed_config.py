@@ -31,6 +31,7 @@ from rmp_gym import (
     _rmp_gym,
     physics,
 )
+from rmp_gym.envs.base import EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 CLASSES = [Params, Gains, Targets, EnvConfig]
@@ -290,12 +291,21 @@ def _rollout(env: Any, steps: int = 20) -> list[Any]:
 
 
 def test_envs_give_the_same_bits_typed_or_dict() -> None:
-    d = {"params": {"m_l": 0.9}, "dt": 0.01, "action": {"tau_l": [5.0, 5.0, 5.0]}}
+    d = {
+        "params": {"m_l": 0.9},
+        "dt": 0.01,
+        "max_episode_steps": 1000,
+        "action": {"tau_l": [5.0, 5.0, 5.0]},
+    }
     typed = EnvConfig(d)
     runs = [
         _rollout(RMPBalanceEnv(**d)),
         _rollout(RMPBalanceEnv(config=typed)),
-        _rollout(RMPBalanceEnv(params=Params(m_l=0.9), dt=0.01, action={"tau_l": [5.0] * 3})),
+        _rollout(
+            RMPBalanceEnv(
+                params=Params(m_l=0.9), dt=0.01, max_episode_steps=1000, action={"tau_l": [5.0] * 3}
+            )
+        ),
         _rollout(gym.make("RMPBalance-v0", config=typed)),
     ]
     for r in runs[1:]:
@@ -312,7 +322,9 @@ def test_envs_give_the_same_bits_typed_or_dict() -> None:
     np.testing.assert_array_equal(s1.step(acts)[0], s2.step(acts)[0])
     swing = gym.make("RMPSwingUp-v0", config=EnvConfig.preset("swing_up", dt=0.01))
     assert swing.unwrapped.env_config == EnvConfig.preset("swing_up", dt=0.01)
-    assert gym.make("RMPSwingUp-v0", dt=0.01).unwrapped.env_config == swing.unwrapped.env_config
+    with pytest.warns(EpisodeDurationWarning):  # dt alone: the episode is half as long
+        alone = gym.make("RMPSwingUp-v0", dt=0.01)
+    assert alone.unwrapped.env_config == swing.unwrapped.env_config
 
 
 def test_expert_takes_typed_configs_and_gains() -> None:
@@ -372,7 +384,7 @@ def test_rejected_set_config_leaves_the_env_unchanged() -> None:
 
 
 def test_env_pickles_with_its_typed_config() -> None:
-    env = RMPBalanceVectorEnv(2, dt=0.01)
+    env = RMPBalanceVectorEnv(2, dt=0.01, max_episode_steps=2000)
     env.reset(seed=0)
     env.set_config(substeps=4)
     clone = pickle.loads(pickle.dumps(env))

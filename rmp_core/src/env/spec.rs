@@ -240,12 +240,15 @@ pub struct EnvConfig {
     pub targets: Targets,
     /// Integration scheme.
     pub integrator: Integrator,
-    /// Control period (s): 0.02, i.e. 50 Hz; at most [`bounds::MAX_DT`].
+    /// Control period (s): 0.02, i.e. 50 Hz; at most [`bounds::MAX_DT`]. An episode lasts
+    /// `max_episode_steps · dt` seconds: a new `dt` alone changes its duration (the Python
+    /// envs warn), so give `max_episode_steps` with it.
     pub dt: f64,
     /// Integrator steps per control step: 2, a physics step of 0.01 s; at most
     /// [`bounds::MAX_SUBSTEPS`].
     pub substeps: u32,
-    /// Episode length in control steps before truncation: 1000 (20 s).
+    /// Episode length in control steps before truncation: 1000, which is 20 s at the
+    /// default `dt`: the duration is `max_episode_steps · dt` seconds.
     pub max_episode_steps: u32,
     /// End the episode when the leg falls (tilt ≥ 90°, `info["reason"] == "fell"`): the
     /// CoM reaches the ground plane. Without it the RMP is the paper's 3D multibody

@@ -82,9 +82,16 @@ from rmp_gym import humanoid
 
 fit = humanoid.fit(humanoid.gymnasium_asset("humanoid.xml"))
 print(fit.mass, fit.com_height, fit.principal_moments, fit.residuals)
-env = gym.make("RMPBalance-v0", **fit.env_kwargs)
+env = fit.make_env()  # gym.make("RMPBalance-v0", **fit.make_kwargs)
 policy = rmp_gym.Theorem1Policy(env)
+venv = fit.make_env(num_envs=64)  # gym.make_vec("RMPBalance-v0", 64, **fit.env_kwargs)
 ```
+
+The robot's episodes are longer than the default task's (``max_episode_steps`` scales
+with its time scale). ``gymnasium.make`` takes a ``max_episode_steps`` keyword for its own
+``TimeLimit`` and does not pass it on, so ``gym.make("RMPBalance-v0", **fit.env_kwargs)``
+truncates at the robot's length while ``env.unwrapped.config`` reports the task's 1000;
+:attr:`HumanoidFit.make_kwargs` gives it to both, and ``make_env`` uses them.
 
 MuJoCo is an optional dependency: ``pip install 'rmp-gym[humanoid]'``.
 """
@@ -278,7 +285,9 @@ class HumanoidFit:
         ``R_PL`` aligning track ``i`` with the ``i``-th principal axis (ascending moments),
         ``s`` reproducing the moments, at rest.
     :ivar env_kwargs: a complete ``RMPBalance-v0`` configuration for the robot's size
-        (``gym.make("RMPBalance-v0", **fit.env_kwargs)``).
+        (``gym.make_vec("RMPBalance-v0", n, **fit.env_kwargs)``; for ``gym.make``, whose
+        ``TimeLimit`` takes ``max_episode_steps``, :attr:`make_kwargs` or
+        :meth:`make_env`).
     :ivar residuals: the fit's errors, measured on the RMP by the core: ``mass`` (kg),
         ``com_height`` (m), ``inertia`` (‖I_RMP − F I Fᵀ‖_F / ‖I‖_F) and ``moments``
         (max |λ_RMP − λ| / λ_max).
@@ -298,6 +307,28 @@ class HumanoidFit:
     principal_axes: NDArray[np.float64]
     scale: dict[str, float]
     base_inertia: float
+
+    @property
+    def make_kwargs(self) -> dict[str, Any]:
+        """The keywords of ``gymnasium.make("RMPBalance-v0", **fit.make_kwargs)``: the
+        configuration as ``config`` and its ``max_episode_steps`` for make's
+        ``TimeLimit`` too, so that ``env.spec.max_episode_steps`` and
+        ``env.unwrapped.config["max_episode_steps"]`` agree."""
+        steps = self.env_kwargs["max_episode_steps"]
+        return {"config": dict(self.env_kwargs), "max_episode_steps": steps}
+
+    def make_env(self, num_envs: int | None = None, **kwargs: Any) -> Any:
+        """``RMPBalance-v0`` for the robot: ``gymnasium.make`` with :attr:`make_kwargs`,
+        or with ``num_envs`` the native vector env of ``gymnasium.make_vec`` (which
+        truncates itself); ``kwargs`` are further env keywords (``render_mode``,
+        ``autoreset_mode``, ``threads``, config fields)."""
+        import gymnasium as gym
+
+        if num_envs is None:
+            return gym.make("RMPBalance-v0", **{**self.make_kwargs, **kwargs})
+        return gym.make_vec(
+            "RMPBalance-v0", num_envs, "vector_entry_point", **{**self.env_kwargs, **kwargs}
+        )
 
     @property
     def mass(self) -> float:

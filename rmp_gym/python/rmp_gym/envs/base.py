@@ -96,9 +96,17 @@ CONFIG_FIELDS: dict[str, tuple[str, str]] = {
     "params": ("dict", "physical parameters (Section 5's); merged key by key"),
     "targets": ("dict", "``rho_e``, ``s_e`` and the upright attitude ``e2``"),
     "integrator": ("str", '``"rkmk4"`` (on SO(3)) or ``"rk4"``'),
-    "dt": ("float", "control step (s); ``metadata['render_fps'] = 1/dt``"),
+    "dt": (
+        "float",
+        "control step (s); ``metadata['render_fps'] = 1/dt``; an episode lasts "
+        "``max_episode_steps · dt``: change both (a ``dt`` alone is warned of)",
+    ),
     "substeps": ("int", "integrator steps per control step"),
-    "max_episode_steps": ("int", "truncation, when the env truncates itself"),
+    "max_episode_steps": (
+        "int",
+        "truncation (in control steps, so ``max_episode_steps · dt`` seconds), when the env "
+        "truncates itself",
+    ),
     "terminate_on_fall": ("bool", "end the episode when the tilt reaches 90°"),
     "action": ("dict", "actuator limits ``f_l`` (N), ``tau_l`` (N·m), ``u_s`` (N)"),
     "start": ("dict", "the start distribution (tilt, spreads, rates)"),
@@ -115,14 +123,61 @@ keyword-only parameters of every env constructor (a test keeps both lists equal 
 core's fields)."""
 
 
-def config_keywords(given: Mapping[str, Any], unknown: Mapping[str, Any]) -> dict[str, Any]:
+class EpisodeDurationWarning(UserWarning):
+    """``dt`` was changed without ``max_episode_steps``: an episode lasts
+    ``max_episode_steps · dt`` seconds, so its duration changed with it."""
+
+
+def _given(out: Mapping[str, Any], name: str) -> Any:
+    """A field a constructor was given, as a keyword or in a ``config`` dict."""
+    if out.get(name) is not None:
+        return out[name]
+    config = out.get("config")
+    return config.get(name) if isinstance(config, Mapping) else None
+
+
+def warn_episode_duration(out: Mapping[str, Any], preset: str = "balance") -> None:
+    """Warn (:class:`EpisodeDurationWarning`) when ``dt`` is set to another value than the
+    task's without ``max_episode_steps``: the episode's length in steps stays, so its
+    duration in seconds changes (at ``dt = 0.01`` the default 1000 steps are 10 s, not
+    20 s). A whole ``EnvConfig`` given as ``config`` is a complete task, not warned of."""
+    from rmp_gym.config import preset_config
+
+    if isinstance(out.get("config"), EnvConfig):
+        return
+    dt = _given(out, "dt")
+    if dt is None or _given(out, "max_episode_steps") is not None:
+        return
+    task = preset_config(preset)
+    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task["dt"] or dt <= 0:
+        return  # the task's own, or a bad value, which the config refuses naming it
+    steps, base = task["max_episode_steps"], task["dt"]
+    import warnings
+
+    warnings.warn(
+        f"dt: {dt} s without max_episode_steps, so an episode still lasts {steps} control "
+        f"steps: {steps * dt:g} s, not the task's {steps * base:g} s at dt = {base}. Give "
+        f"max_episode_steps too (round({steps * base:g} / dt) = {round(steps * base / dt)} "
+        "keeps the duration); under gymnasium.make, pass it to make, whose TimeLimit "
+        "truncates, and in config={'max_episode_steps': N}, so that the env's config "
+        "reports it",
+        EpisodeDurationWarning,
+        stacklevel=4,
+    )
+
+
+def config_keywords(
+    given: Mapping[str, Any], unknown: Mapping[str, Any], preset: str = "balance"
+) -> dict[str, Any]:
     """The configuration a constructor was given: ``config`` (a whole ``EnvConfig`` or
     dict) and each ``EnvConfig`` keyword of its ``locals()`` that is not ``None``
     (``None``: the task's default, or ``config``'s), then any ``unknown`` keyword, which
-    the ``EnvConfig`` refuses naming it."""
+    the ``EnvConfig`` refuses naming it. A ``dt`` without ``max_episode_steps`` is warned
+    of (:func:`warn_episode_duration`, against the task ``preset``'s defaults)."""
     names = ("config", *CONFIG_FIELDS)
     out = {k: given[k] for k in names if given.get(k) is not None}
     out.update(unknown)
+    warn_episode_duration(out, preset)
     return out
 
 

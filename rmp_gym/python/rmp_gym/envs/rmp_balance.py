@@ -73,7 +73,10 @@ its vector envs do, so ``config`` describes the task exactly and ``RMPVecEnv(**c
 rebuilds it. Made by ``gymnasium.make``, whose ``TimeLimit`` (the registered 1000 steps,
 or ``gymnasium.make(..., max_episode_steps=N)``) truncates it, the env leaves truncation to
 that wrapper, so that ``N`` is obeyed beyond 1000 too; ``config["max_episode_steps"]``
-then still reports the task's own value (1000), not ``N``, which only the wrapper knows.
+then still reports the task's own value (1000), not ``N``, which only the wrapper knows
+(give it in ``config={"max_episode_steps": N}`` too for both to agree). An episode lasts
+``max_episode_steps · dt`` seconds: a ``dt`` given without ``max_episode_steps`` changes
+its duration, and the constructors warn (``EpisodeDurationWarning``).
 
 ## Info
 

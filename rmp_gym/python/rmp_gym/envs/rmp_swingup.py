@@ -171,7 +171,7 @@ class RMPSwingUpEnv(RMPBalanceEnv):
         residual: Mapping[str, Any] | None = None,
         **unknown: Any,
     ) -> None:
-        config = config_keywords(locals(), unknown)
+        config = config_keywords(locals(), unknown, "swing_up")
         super().__init__(
             render_mode=render_mode, render_options=render_options, config=_preset(config)
         )
@@ -209,7 +209,7 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
         residual: Mapping[str, Any] | None = None,
         **unknown: Any,
     ) -> None:
-        config = config_keywords(locals(), unknown)
+        config = config_keywords(locals(), unknown, "swing_up")
         super().__init__(
             num_envs=num_envs,
             render_mode=render_mode,
