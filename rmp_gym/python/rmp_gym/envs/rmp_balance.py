@@ -73,7 +73,10 @@ its vector envs do, so ``config`` describes the task exactly and ``RMPVecEnv(**c
 rebuilds it. Made by ``gymnasium.make``, whose ``TimeLimit`` (the registered 1000 steps,
 or ``gymnasium.make(..., max_episode_steps=N)``) truncates it, the env leaves truncation to
 that wrapper, so that ``N`` is obeyed beyond 1000 too; ``config["max_episode_steps"]``
-then still reports the task's own value (1000), not ``N``, which only the wrapper knows.
+then still reports the task's own value (1000), not ``N``, which only the wrapper knows
+(give it in ``config={"max_episode_steps": N}`` too for both to agree). An episode lasts
+``max_episode_steps · dt`` seconds: a ``dt`` given without ``max_episode_steps`` changes
+its duration, and the constructors warn (``EpisodeDurationWarning``).
 
 ## Info
 
@@ -109,7 +112,8 @@ side, with ``width``, ``height``, ``overlay``). An unknown option or a bad value
 
     gym.make("RMPBalance-v0", render_mode="rgb_array",
              render_options={"width": 640, "height": 480, "camera": "front", "overlay": True})
- ``env.unwrapped.config`` reports the complete
+
+``env.unwrapped.config`` reports the complete
 configuration, read-only (``TypeError`` on an edit, which the env would not see;
 ``copy.deepcopy`` gives a plain copy). ``env.unwrapped.set_config(...)`` changes the task
 from the next reset (see :meth:`CoreBacked.set_config`), for curricula; it cannot change
