@@ -33,6 +33,7 @@ from rmp_gym.config import (
 )
 from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPSwingUpVectorEnv
 from rmp_gym.experts import Theorem1Policy
+from rmp_gym.lqr import LQRPolicy
 from rmp_gym.physics import actions_to_inputs
 
 from rmp_gym import conditions, policies  # isort: skip  (they use the names above)
@@ -41,6 +42,7 @@ __all__ = [
     "TASKS",
     "EnvConfig",
     "Gains",
+    "LQRPolicy",
     "Params",
     "RMPBalanceEnv",
     "RMPBalanceVectorEnv",

@@ -41,25 +41,25 @@ def _sb3_vec_env_types() -> tuple[Any, ...]:
     return VecEnv, VecEnvWrapper, VecNormalize
 
 
-def _refuse(what: str) -> None:
+def _refuse(what: str, who: str = "Theorem 1") -> None:
     raise ValueError(
-        f"env: {what} changes the observations, but Theorem 1 needs raw ones; build the "
+        f"env: {what} changes the observations, but {who} needs raw ones; build the "
         "expert on the env under that wrapper and give it raw observations "
         "(e.g. VecNormalize.get_original_obs())"
     )
 
 
-def _check_single(env: gym.Env[Any, Any], box: gym.spaces.Box) -> None:
+def _check_single(env: gym.Env[Any, Any], box: gym.spaces.Box, who: str = "Theorem 1") -> None:
     """A Gymnasium wrapper chain leaves the observations as the env makes them."""
     while isinstance(env, gym.Wrapper):
         if isinstance(env, gym.ObservationWrapper):
-            _refuse(type(env).__name__)
+            _refuse(type(env).__name__, who)
         if env.observation_space != box:
-            _refuse(f"{type(env).__name__} (a changed observation space)")
+            _refuse(f"{type(env).__name__} (a changed observation space)", who)
         env = env.env
 
 
-def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
+def _check_raw(source: Any, config: Mapping[str, Any], who: str = "Theorem 1") -> None:
     """Refuse a source whose observations are not the env's raw ones."""
     from rmp_gym.envs.base import spaces_for
 
@@ -69,34 +69,34 @@ def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
         venv: Any = source
         while isinstance(venv, sb3[1]):
             if isinstance(venv, sb3[2]) and venv.norm_obs:
-                _refuse("VecNormalize (norm_obs=True)")
+                _refuse("VecNormalize (norm_obs=True)", who)
             if venv.observation_space != box:
-                _refuse(f"{type(venv).__name__} (a changed observation space)")
+                _refuse(f"{type(venv).__name__} (a changed observation space)", who)
             venv = venv.venv
         if venv.observation_space != box:
-            _refuse(f"{type(venv).__name__} (a changed observation space)")
+            _refuse(f"{type(venv).__name__} (a changed observation space)", who)
         for env in getattr(venv, "envs", ()):  # DummyVecEnv's single envs
-            _check_single(env, box)
+            _check_single(env, box, who)
     elif isinstance(source, gym.vector.VectorEnv):
         env = source
         while isinstance(env, gym.vector.VectorWrapper):
             if isinstance(env, gym.vector.VectorObservationWrapper):
-                _refuse(type(env).__name__)
+                _refuse(type(env).__name__, who)
             if env.single_observation_space != box:
-                _refuse(f"{type(env).__name__} (a changed observation space)")
+                _refuse(f"{type(env).__name__} (a changed observation space)", who)
             env = env.env
         if env.single_observation_space != box:
-            _refuse(f"{type(env).__name__} (a changed observation space)")
+            _refuse(f"{type(env).__name__} (a changed observation space)", who)
         for sub in getattr(env, "envs", ()):  # SyncVectorEnv's single envs
-            _check_single(sub, box)
+            _check_single(sub, box, who)
     elif isinstance(source, gym.Env):
-        _check_single(source, box)
+        _check_single(source, box, who)
 
 
-def _config_of(source: Any) -> dict[str, Any]:
+def _config_of(source: Any, who: str = "Theorem 1") -> dict[str, Any]:
     """The configuration of a config dict or ``EnvConfig``, an env, a Gymnasium vector
     env or an SB3 ``VecEnv`` (wrapped or not); every env of a vector env must run the
-    same task."""
+    same task. ``who``: the controller named when a wrapper is refused."""
     if source is None:
         return make_config()
     if isinstance(source, EnvConfig):
@@ -122,7 +122,7 @@ def _config_of(source: Any) -> dict[str, Any]:
     if any(thaw(c) != thaw(configs[0]) for c in configs[1:]):
         raise ValueError("env: its envs run different tasks; build one expert per task")
     config: dict[str, Any] = thaw(configs[0])
-    _check_raw(source, config)
+    _check_raw(source, config, who)
     return config
 
 
