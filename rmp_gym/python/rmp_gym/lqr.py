@@ -154,8 +154,8 @@ class LQRPolicy:
     PMA's angular momentum leads to, ``Θ_PL = −D⁻¹ J_P δΩ_P``, not from ``R_PL = I``,
     which no input can reach. An orthogonal projection (``Vᵀ δx``) would treat the PMA's
     spin as a leg rate of the opposite sign (gains of ±13.5 on ``Ω_L`` and ``Ω_PL``
-    alike) and steer towards a state it cannot reach. With ``Π`` the gain on ``Θ_PL`` is
-    exactly zero (the random PMA attitude of the starts does not enter) and on ``Ω_PL``
+    alike) and steer towards a state it cannot reach. With ``Π`` the gain on ``Θ_PL`` is zero
+    to round-off (the random PMA attitude of the starts does not enter) and on ``Ω_PL``
     0.27; linearising at a random ``R_PL`` instead of ``I`` changes the gain by at most
     0.36 in the ``Ω_PL`` columns and 0.02 elsewhere (three draws, against 27 on ``Ω_L``).
 
@@ -179,14 +179,15 @@ class LQRPolicy:
     reward's units (:func:`default_weights`: the reward's quadratic terms, so that the
     LQR's stage cost is the reward's, to second order, as far as it is quadratic).
 
-    **Accuracy.** ``physics.jacobian`` is by central differences of step 6e-6, with an
-    error of O(ε²) ≈ 1e-11 relative to the entries (its exactly known entries,
-    ``∂ρ̇/∂ρ̇ = 1`` and ``∂ρ̈/∂f_L = 1/m``, come out within 1e-10 and 4e-11). That error
-    reaches the gain through the Riccati solution, whose sensitivity was measured: random
-    relative perturbations of ``A`` and ``B`` of 1e-8 move ``K`` by 2e-8 relative (the
-    largest of 20 draws; ``tests/test_lqr.py`` checks it stays below 1e-6), so a Jacobian
-    error of 1e-11 leaves ``K`` accurate to about 1e-10 relative: far below the float32
-    rounding of the actions (6e-8).
+    **Accuracy.** ``physics.jacobian`` is by central differences of step ε = 6e-6: a
+    truncation error of O(ε²) ≈ 1e-11 and a round-off error of O(ε_mach/ε) ≈ 1e-10
+    relative to the entries (its exactly known entries: ``∂(δρ)/∂(δρ̇) = 1`` comes out
+    exact, ``∂ρ̈/∂f_L = 1/m`` within 1.6e-10 relative). That error reaches the gain through
+    the Riccati solution, whose sensitivity was measured: random relative perturbations of
+    the entries of ``A`` and ``B`` of 1e-10 move ``K`` by at most 4.2e-10 relative
+    (Frobenius norm, 20 draws; ``tests/test_lqr.py`` checks that it stays below 1e-8).
+    So the gain is accurate to about 1e-9 relative, far below the float32 rounding of the
+    actions (6e-8).
 
     :param env: as for :class:`rmp_gym.Theorem1Policy`: an RMP env (wrapped or not), its
         native vector env, a Gymnasium or SB3 vector env of it, or a configuration;
