@@ -4,6 +4,7 @@
     python -m training.benchmark --episodes 20 --out results/quick
     python -m training.benchmark --model my_ppo.zip --vecnormalize my_vecnorm.npz
     python -m training.benchmark --conditions swingup_nominal swingup_pushes  # RMPSwingUp-v0
+    python -m training.benchmark --policies lqr theorem1_paper --out /tmp/quick  # some only
 
 The ``swingup_*`` conditions run RMPSwingUp-v0 (its preset, with the condition's
 overrides) with its own policies: its PPO policy (``--swingup-model``; by default the
@@ -32,6 +33,7 @@ import yaml
 from tqdm import tqdm
 
 from rmp_gym import (
+    LQRPolicy,
     RMPBalanceVectorEnv,
     Theorem1Policy,
     make_config,
@@ -132,6 +134,8 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
             if (SHIPPED_MODEL.parent / f"{name}.zip").exists():
                 policies[name] = shipped_method(name)
     policies |= expert_variants()  # built per condition, see resolve()
+    # LQR about the upright with the reward's weights (issue 24), built per condition too.
+    policies["lqr"] = LQRPolicy
     policies["zero"] = ZeroPolicy()
     return policies
 
@@ -438,6 +442,12 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     p.add_argument(
         "--swingup-vecnormalize", default=None, help="its VecNormalize statistics (.npz)"
     )
+    p.add_argument(
+        "--policies",
+        nargs="*",
+        default=None,
+        help="benchmark only these policies (names as in the table; default: all)",
+    )
     p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
     p.add_argument("--envelope-episodes", type=int, default=None)
     p.add_argument("--threads", type=int, default=2)
@@ -460,6 +470,10 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     swingup_policies = (
         make_swingup_policies(args) if set(args.conditions) & set(SWINGUP_CONDITIONS) else {}
     )
+
+    if args.policies is not None:
+        policies = {k: v for k, v in policies.items() if k in args.policies}
+        swingup_policies = {k: v for k, v in swingup_policies.items() if k in args.policies}
 
     def policies_for(cond: str) -> dict[str, Any]:
         return swingup_policies if cond in SWINGUP_CONDITIONS else policies
