@@ -193,3 +193,16 @@ def test_gain_is_insensitive_to_the_jacobians_error(monkeypatch: pytest.MonkeyPa
         monkeypatch.setattr(physics, "jacobian", perturbed)
         k = LQRPolicy().gain
         assert np.linalg.norm(k - k0) / np.linalg.norm(k0) < 1e-8
+
+
+def test_benchmark_has_lqr_rows(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The benchmark builds LQR per condition (its action box) and it balances there."""
+    from training import benchmark
+
+    class Args:  # a user's model: no shipped methods; and no PPO loaded (slow)
+        model, vecnormalize, allow_pickle = "given.zip", None, False
+
+    monkeypatch.setattr(benchmark, "learned_policy", lambda *args, **kw: None)
+    assert benchmark.make_policies(Args())["lqr"] is LQRPolicy  # type: ignore[arg-type]
+    ep, _ = benchmark.run_episodes(LQRPolicy, benchmark.CONDITIONS["saturation"][1], 8, 0, False)
+    assert ep.success.all() and not ep.ended.any()

@@ -4,9 +4,12 @@
     python -m training.lqr_basin --episodes 360     # a quick look
 
 Theorem 1 is almost-global (its only rest states besides the target are saddles);
-:class:`rmp_gym.LQRPolicy` is designed on the linearisation at upright and is local. Both
-meet the same starts, with the initial tilt uniform in angle (``start.tilt_sampling =
-"angle"``, so that every bin gets as many) and everything else as the task draws it:
+:class:`rmp_gym.LQRPolicy` is designed on the linearisation at upright, so nothing
+guarantees it beyond a neighbourhood of it: how far it reaches is measured here. Its tilt
+error is the geodesic one, ``Θ_L = Φ n`` with ``n`` horizontal, so far out it acts as a
+PD law on the tilt that the action box saturates. Both meet the same starts, with the
+initial tilt uniform in angle (``start.tilt_sampling = "angle"``, so that every bin gets
+as many) and everything else as the task draws it:
 
 * ``RMPBalance-v0`` with ``max_tilt_deg = 89`` (the largest it allows; the episode ends
   at 90°, the fall);
@@ -167,7 +170,9 @@ def plot(results: dict[str, dict[str, list[dict[str, Any]]]], path: Path, n: int
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharey=True)
     for ax, (task, per) in zip(axes.T.flat, results.items(), strict=True):
-        for (name, rows), style in zip(per.items(), ["o-", "s--", "^:"], strict=False):
+        # Larger markers first, so that equal rates (lines on top of each other) show.
+        styles = [("o-", 8), ("s--", 5), ("^:", 3)]
+        for (name, rows), (style, ms) in zip(per.items(), styles, strict=False):
             centers = [0.5 * (r["a"] + r["b"]) for r in rows]
             rate = np.array([r["rate"] for r in rows])
             lo = np.array([r["ci"][0] for r in rows])
@@ -178,7 +183,7 @@ def plot(results: dict[str, dict[str, list[dict[str, Any]]]], path: Path, n: int
                 yerr=[100 * np.maximum(0.0, rate - lo), 100 * np.maximum(0.0, hi - rate)],
                 fmt=style,
                 capsize=2,
-                ms=4,
+                ms=ms,
                 label=name,
             )
         ax.set_title(f"{task} ({n} episodes per controller)", fontsize=10)
@@ -189,7 +194,7 @@ def plot(results: dict[str, dict[str, list[dict[str, Any]]]], path: Path, n: int
         ax.legend(loc="lower left", fontsize=8)
     for ax in axes[:, 0]:
         ax.set_ylabel("success per bin (%, 95 % CI)")
-    fig.suptitle("LQR (local) against Theorem 1 (almost-global): success against start tilt")
+    fig.suptitle("LQR beside Theorem 1: success against the initial tilt (same starts)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
