@@ -57,6 +57,7 @@ Example::
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -66,6 +67,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rmp_gym.artifacts import ObsNormalization, load_normalization, load_policy, verify
+from rmp_gym.mlp import MLPActor
 
 __all__ = [
     "DATA_DIR",
@@ -267,6 +269,13 @@ class ShippedPolicy:
                 "expert='policy', which adds Theorem 1's action itself"
             )
 
+    @functools.cached_property
+    def actor(self) -> MLPActor:
+        """The network's deterministic actor in float64, evaluated in one fixed order
+        (:class:`rmp_gym.mlp.MLPActor`): ``predict(deterministic=True)`` acts through it, so
+        that its actions are the same bits on every run and with any thread count."""
+        return MLPActor.from_sb3(self.model)
+
     def predict(
         self,
         observation: Any,
@@ -283,14 +292,15 @@ class ShippedPolicy:
         obs = np.asarray(observation, dtype=np.float32)
         if obs.shape[-1:] != (32,) or obs.ndim not in (1, 2):
             raise ValueError(f"observation: expected shape (32,) or (N, 32), got {obs.shape}")
-        action, state = self.model.predict(
-            obs if self.normalizer is None else self.normalizer(obs),
-            state=state,
-            episode_start=episode_start,
-            deterministic=deterministic,
-        )
-        # As the env's own input check: clipped to the box, then float32.
-        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        z = obs if self.normalizer is None else self.normalizer(obs)
+        if deterministic:  # the same bits on every run (rmp_gym.mlp), clipped to the box
+            action = self.actor(z)
+        else:
+            action, state = self.model.predict(
+                z, state=state, episode_start=episode_start, deterministic=False
+            )
+            # As the env's own input check: clipped to the box, then float32.
+            action = np.clip(action, -1.0, 1.0).astype(np.float32)
         if self._expert is not None:
             # The core's residual (env/action.rs, applied_action_within): the sum in f64,
             # rounded to f32, then clipped (action_to_input clamps in f32).
