@@ -34,7 +34,7 @@ def test_stubtest() -> None:
         [sys.executable, "-m", "mypy.stubtest", "rmp_gym._rmp_gym"],
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=1200,  # a hang guard: it took 140 s on a loaded 2-core machine under -n 2
         check=False,
     )
     assert out.returncode == 0, out.stdout + out.stderr

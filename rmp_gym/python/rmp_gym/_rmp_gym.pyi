@@ -28,6 +28,7 @@ __all__ = [
     "BatchEnv",
     "EnvConfig",
     "Gains",
+    "MlpActor",
     "Params",
     "Targets",
     "Theorem1Expert",
