@@ -9,6 +9,7 @@ mod config;
 mod convert;
 mod env;
 mod errors;
+mod gate;
 mod outputs;
 mod physics;
 mod pyserde;
