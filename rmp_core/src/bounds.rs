@@ -9,6 +9,7 @@
 //! | [`MAX_THREADS`] | 256 worker threads | an OS thread each; more than any CPU of today |
 //! | [`MAX_SUBSTEPS`] | 10 000 integrator steps per control step or `physics.step` | a control step stays under about 10 ms per env |
 //! | [`MAX_DT`] | 1 s control period | a balance loop runs at ≥ 1 Hz; past that RKMK4's error is no longer small |
+//! | [`MIN_DT`] | 1 µs control period | no controller runs faster than 1 MHz; at it, even [`MAX_SUBSTEPS`] integrator steps of 10⁻¹⁰ s still advance an `f64` time of up to 4·10⁵ s, and `render_fps = 1/dt` is finite |
 //! | [`MAX_STEPS_PER_CALL`] | 10⁹ integrator steps in one `closed_loop` | about 15 min on one core; Ctrl-C works throughout |
 //! | [`MAX_RECORDS`] | 10⁷ recorded samples in one `closed_loop` | ≈ 3.4 GB of output arrays |
 //!
@@ -23,6 +24,7 @@
 //! | [`MAX_LENGTH`] | 10³ m (`ρ_min`, `ρ_max`, `|s_min|`, `|s_max|`) |
 //! | [`MAX_MATRIX_ENTRY`] | 10⁹ (each entry of an inertia, damping or gain matrix, SI units) |
 //! | [`MAX_GAIN`] | 10⁹ (Theorem 1's `k`, `γ`, `a_i`) |
+//! | [`MAX_INPUT`] | 10⁹ N or N·m (each actuator limit `action.*`, each input of `physics`) |
 
 /// Most envs in one batch.
 pub const MAX_ENVS: usize = 1 << 24;
@@ -35,6 +37,9 @@ pub const MAX_SUBSTEPS: u32 = 10_000;
 
 /// Longest control period `EnvConfig::dt` (s).
 pub const MAX_DT: f64 = 1.0;
+
+/// Shortest control period `EnvConfig::dt` (s): a step must advance time (see the table).
+pub const MIN_DT: f64 = 1e-6;
 
 /// Most integrator steps in one closed-loop run (`duration / h`).
 pub const MAX_STEPS_PER_CALL: f64 = 1e9;
@@ -56,3 +61,7 @@ pub const MAX_MATRIX_ENTRY: f64 = 1e9;
 
 /// Largest scalar gain of Theorem 1 (`k`, `γ`, `a_i`).
 pub const MAX_GAIN: f64 = 1e9;
+
+/// Largest magnitude of an input (N or N·m): each actuator limit of the env
+/// (`action.f_l`, `action.tau_l`, `action.u_s`) and each input of the physics API.
+pub const MAX_INPUT: f64 = 1e9;

@@ -48,7 +48,20 @@ fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
     if a.iter().any(|v| !v.is_finite()) {
         return Err(invalid("input", "contains a non-finite value"));
     }
+    let max = rmp_core::bounds::MAX_INPUT;
+    if let Some(i) = a.iter().position(|v| v.abs() > max) {
+        return Err(invalid(&format!("input[{i}]"), format!("{} is outside [-{max:e}, {max:e}]", a[i])));
+    }
     Ok(Input::from_array(&a))
+}
+
+/// A scalar result, finite or a `ValueError` naming the state it came from.
+fn finite(what: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid("state", format!("its {what} is {v} (its rates are too large for a finite value)")))
+    }
 }
 
 /// Targets (typed or a dict) checked against the limits of `p`.
@@ -136,8 +149,12 @@ pub fn step<'py>(
     integrator: Option<&str>,
     substeps: u32,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (lo, hi) = (rmp_core::bounds::MIN_DT, rmp_core::bounds::MAX_DT);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(invalid("dt", format!("must be positive and finite, got {dt}")));
+    }
+    if !(lo..=hi).contains(&dt) {
+        return Err(invalid("dt", format!("{dt} is outside [{lo:e}, {hi}] (s), the env's control periods")));
     }
     if !(1..=rmp_core::bounds::MAX_SUBSTEPS).contains(&substeps) {
         return Err(invalid(
@@ -158,6 +175,14 @@ pub fn step<'py>(
             Ok(())
         })
     })?;
+    // The result is one that every other call accepts, or an error: a step that leaves
+    // the model's limits (or overflows) is refused, not returned.
+    if let Err(e) = x.validate_for(m, &p) {
+        return Err(invalid(
+            "result",
+            format!("the state after the step is not valid ({e}); take a smaller dt or input"),
+        ));
+    }
     Ok(arr(py, &state_to_vec(&x)))
 }
 
@@ -187,7 +212,7 @@ pub fn project_onto_joint<'py>(
 #[pyo3(signature = (state, params=None))]
 pub fn energy(state: PyReadonlyArray1<'_, f64>, params: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
     let p = config::arg::<PyParams>(params)?;
-    Ok(rmp_core::energy(&p, &checked_state(&state, &p)?))
+    finite("energy", rmp_core::energy(&p, &checked_state(&state, &p)?))
 }
 
 /// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`.
@@ -201,7 +226,7 @@ pub fn power(
 ) -> PyResult<f64> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    Ok(rmp_core::power(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?))
+    finite("power", rmp_core::power(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?))
 }
 
 /// Theorem 1's `V = V_L + V_P` (eqs. 32, 34).
@@ -216,7 +241,7 @@ pub fn lyapunov(
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
     let t = targets_for(targets, &p)?;
-    Ok(rmp_core::lyapunov(&p, &g, &t, &checked_state(&state, &p)?))
+    finite("Lyapunov function", rmp_core::lyapunov(&p, &g, &t, &checked_state(&state, &p)?))
 }
 
 /// Eq. (39): the closed-loop rate of `V`.
@@ -229,7 +254,7 @@ pub fn lyapunov_rate(
 ) -> PyResult<f64> {
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
-    Ok(rmp_core::lyapunov_rate(&p, &g, &checked_state(&state, &p)?))
+    finite("Lyapunov rate", rmp_core::lyapunov_rate(&p, &g, &checked_state(&state, &p)?))
 }
 
 /// Theorem 1's law (eqs. 28–30): `(f_L, τ_L, u_s)`.

@@ -12,9 +12,9 @@ use crate::env::action::episode_limits;
 use crate::env::columns::OutputColumns;
 use crate::env::episode::{AutoresetMode, Slot, reset_slot, start_episode};
 use crate::env::kernel::{Kernel, LANES, step_run};
-use crate::env::observation::{ACT_DIM, OBS_DIM, observation_bounds};
+use crate::env::observation::{ACT_DIM, OBS_DIM, check_rates, observation_bounds};
 use crate::env::output::EnvOutput;
-use crate::env::reward::RewardTerms;
+use crate::env::reward::{RewardTerms, Termination};
 use crate::env::spec::{ActionLimits, EnvConfig};
 use crate::error::{self, Result, RmpError};
 use crate::model::{Params, State};
@@ -67,12 +67,17 @@ impl Snapshot {
     /// What a batch could have reached by itself: a valid configuration and thread count,
     /// 1 to [`bounds::MAX_ENVS`] envs with an output each, and in every slot
     /// - scales that the configuration's randomisation can draw;
-    /// - at most `max_episode_steps` steps;
+    /// - at most `max_episode_steps` steps while the episode runs;
     /// - a finite state whose rotations are rotations; while the episode runs, also within
     ///   the limits and the model's joints ([`State::validate_for`]; an ended episode's
     ///   state is past a limit by definition);
     /// - outputs whose observations lie in the observation box, with a reward in `[0, 1]`
-    ///   and finite reward terms.
+    ///   and finite reward terms, and infos within their ranges (tilt in `[0°, 180°]`,
+    ///   `V ≥ 0`, no NaN energy);
+    /// - flags that agree with each other and with the autoreset mode (see
+    ///   [`Snapshot::check_flags`]);
+    /// - while the episode runs, rates within the velocity limits (past them the
+    ///   episode would have ended).
     fn validate(&self) -> Result<()> {
         let bad = |i: usize, why: String| RmpError::Invalid { field: format!("snapshot.slots[{i}]"), why };
         self.config.validate()?;
@@ -105,7 +110,8 @@ impl Snapshot {
             if slot.prev_action.is_some_and(|a| a.iter().any(|v| !(-1.0..=1.0).contains(v))) {
                 return Err(bad(i, "previous action outside [-1, 1]".into()));
             }
-            if slot.steps > u64::from(self.config.max_episode_steps) {
+            // An ended episode of the disabled mode counts on if it is stepped again.
+            if !slot.done && slot.steps > u64::from(self.config.max_episode_steps) {
                 return Err(bad(i, format!("{} steps exceed max_episode_steps", slot.steps)));
             }
             let x = &slot.state;
@@ -113,6 +119,19 @@ impl Snapshot {
                 x.validate_structure()?;
             } else {
                 x.validate_for(self.config.model, &self.config.params).map_err(|e| bad(i, e.to_string()))?;
+                check_rates(x).map_err(|e| bad(i, e.to_string()))?;
+            }
+            self.check_flags(slot, out).map_err(|why| bad(i, why))?;
+            for (what, info) in [("info", &out.info), ("final_info", &out.final_info)] {
+                if !(0.0..=180.0).contains(&info.tilt_deg) {
+                    return Err(bad(i, format!("{what}.tilt_deg = {} is outside [0, 180]", info.tilt_deg)));
+                }
+                if info.lyapunov.is_nan() || info.lyapunov < 0.0 {
+                    return Err(bad(i, format!("{what}.lyapunov = {} is negative or NaN", info.lyapunov)));
+                }
+                if info.energy.is_nan() {
+                    return Err(bad(i, format!("{what}.energy is NaN")));
+                }
             }
             let in_box =
                 |o: &[f32; OBS_DIM]| o.iter().zip(lo.iter().zip(&hi)).all(|(v, (l, h))| v >= l && v <= h);
@@ -122,6 +141,44 @@ impl Snapshot {
             let terms =
                 out.info.reward_terms.values().into_iter().chain(out.final_info.reward_terms.values());
             error::finite("snapshot.outputs.reward_terms", terms)?;
+        }
+        Ok(())
+    }
+}
+
+impl Snapshot {
+    /// The flags a batch writes, as it writes them: `terminated` exactly when the
+    /// reported reason is not `none` (the ended episode's, in `final_info`, after a
+    /// same-step reset); in next-step and disabled mode the slot is `done` exactly when
+    /// its outputs say it ended and never has a final observation; in same-step mode an
+    /// ended episode was reset at once (never `done`) and has one exactly when it ended.
+    fn check_flags(&self, slot: &Slot, out: &EnvOutput) -> std::result::Result<(), String> {
+        let ended = out.terminated || out.truncated;
+        let same_step = self.autoreset == AutoresetMode::SameStep;
+        if same_step {
+            if slot.done {
+                return Err("done in same-step mode (an ended episode is reset at once)".into());
+            }
+            if out.has_final != ended {
+                return Err(format!(
+                    "has_final = {} but terminated = {}, truncated = {}",
+                    out.has_final, out.terminated, out.truncated
+                ));
+            }
+        } else {
+            if out.has_final {
+                return Err("has_final outside same-step mode".into());
+            }
+            if slot.done != ended {
+                return Err(format!(
+                    "done = {} but terminated = {}, truncated = {}",
+                    slot.done, out.terminated, out.truncated
+                ));
+            }
+        }
+        let reason = if same_step && out.has_final { out.final_info.reason } else { out.info.reason };
+        if out.terminated != (reason != Termination::None) {
+            return Err(format!("terminated = {} but the reason is {}", out.terminated, reason.name()));
         }
         Ok(())
     }
@@ -308,6 +365,7 @@ impl BatchEnv {
             });
         }
         state.validate_for(self.config.model, &self.config.params)?;
+        check_rates(state)?;
         let slot = &mut self.slots[i];
         slot.state = *state;
         slot.scales = [1.0; 4];

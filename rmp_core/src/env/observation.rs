@@ -50,6 +50,26 @@ pub fn rates_within_limits(x: &State) -> bool {
         && x.s_dot.amax() <= S_DOT_LIMIT
 }
 
+/// [`rates_within_limits`], or an error naming the first rate past its limit
+/// (`state.omega_l[0] = 1e300 is outside [-50, 50]`): a state an episode cannot start
+/// from, since its first step would end it (`velocity_limit`).
+pub fn check_rates(x: &State) -> crate::Result<()> {
+    let check = |field: String, v: f64, limit: f64| {
+        if v.abs() <= limit {
+            Ok(())
+        } else {
+            Err(crate::RmpError::OutOfRange { field, value: v, min: -limit, max: limit })
+        }
+    };
+    check("state.rho_dot".into(), x.rho_dot, RHO_DOT_LIMIT)?;
+    for i in 0..3 {
+        check(format!("state.omega_l[{i}]"), x.omega_l[i], OMEGA_LIMIT)?;
+        check(format!("state.omega_pl[{i}]"), x.omega_pl[i], OMEGA_LIMIT)?;
+        check(format!("state.s_dot[{i}]"), x.s_dot[i], S_DOT_LIMIT)?;
+    }
+    Ok(())
+}
+
 /// Write the noiseless observation of `x` into `out`.
 #[inline]
 pub fn encode(config: &EnvConfig, x: &State, out: &mut [f32]) {

@@ -240,7 +240,8 @@ pub struct EnvConfig {
     pub targets: Targets,
     /// Integration scheme.
     pub integrator: Integrator,
-    /// Control period (s): 0.02, i.e. 50 Hz; at most [`bounds::MAX_DT`].
+    /// Control period (s): 0.02, i.e. 50 Hz; at least [`bounds::MIN_DT`], at most
+    /// [`bounds::MAX_DT`].
     pub dt: f64,
     /// Integrator steps per control step: 2, a physics step of 0.01 s; at most
     /// [`bounds::MAX_SUBSTEPS`].
@@ -388,7 +389,7 @@ impl EnvConfig {
         self.params.validate()?;
         self.targets.validate(&self.params)?;
         error::positive("dt", self.dt)?;
-        error::in_range("dt", self.dt, 0.0, bounds::MAX_DT)?;
+        error::in_range("dt", self.dt, bounds::MIN_DT, bounds::MAX_DT)?;
         error::count_in("substeps", self.substeps.into(), 1, bounds::MAX_SUBSTEPS.into())?;
         if self.max_episode_steps == 0 {
             return Err(RmpError::Invalid {
@@ -398,12 +399,17 @@ impl EnvConfig {
         }
         let [f0, f1] = self.action.f_l;
         error::finite("action.f_l", [f0, f1])?;
+        for (k, f) in [f0, f1].into_iter().enumerate() {
+            error::in_range(&format!("action.f_l[{k}]"), f, -bounds::MAX_INPUT, bounds::MAX_INPUT)?;
+        }
         if f1 <= f0 {
             return Err(RmpError::Invalid { field: "action.f_l".into(), why: "need f_min < f_max".into() });
         }
         for i in 0..3 {
             error::positive(&format!("action.tau_l[{i}]"), self.action.tau_l[i])?;
             error::positive(&format!("action.u_s[{i}]"), self.action.u_s[i])?;
+            error::in_range(&format!("action.tau_l[{i}]"), self.action.tau_l[i], 0.0, bounds::MAX_INPUT)?;
+            error::in_range(&format!("action.u_s[{i}]"), self.action.u_s[i], 0.0, bounds::MAX_INPUT)?;
         }
         let st = &self.start;
         error::in_range("start.max_tilt_deg", st.max_tilt_deg, 0.0, 180.0)?;
