@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import itertools
 import json
 import re
 import zipfile
@@ -42,6 +43,8 @@ from numpy.typing import NDArray
 
 __all__ = [
     "DIGESTS",
+    "MAX_ENTRY_BYTES",
+    "MAX_PARAMETERS",
     "ObsNormalization",
     "load_normalization",
     "load_policy",
@@ -53,6 +56,14 @@ __all__ = [
 
 DIGESTS = "SHA256SUMS"
 """The digest file of a folder of artefacts, one ``<sha256>  <name>`` line a file."""
+MAX_ENTRY_BYTES = 256 << 20
+"""The largest decompressed entry of a policy zip that :func:`load_policy` reads (256 MiB;
+the shipped zips' largest entry is under 0.5 MB). Checked against the zip's directory
+before reading, and again while inflating (a directory may lie)."""
+MAX_PARAMETERS = 10_000_000
+"""The most parameters a policy network may have, counted from the zip's ``net_arch``
+and the spaces before any network is built (10⁷: 40 MB of float32; the shipped ones have
+under 10⁵)."""
 
 # The activations an SB3 zip may name (`<class 'torch.nn.modules.activation.Tanh'>`).
 _ACTIVATIONS = ("Tanh", "ReLU", "ELU", "LeakyReLU", "GELU", "SiLU", "Softplus")
@@ -75,10 +86,20 @@ def sha256_of(path: str | Path) -> str:
 
 def _read_digests(folder: Path) -> dict[str, str]:
     out = {}
-    for line in (folder / DIGESTS).read_text().splitlines():
-        if line.strip():
-            digest, name = line.split(maxsplit=1)
-            out[name.lstrip("*")] = digest
+    path = folder / DIGESTS
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        parts = line.split(maxsplit=1)
+        if len(parts) != 2 or not re.fullmatch(r"[0-9a-fA-F]{64}", parts[0]):
+            raise ValueError(
+                f"{path}: line {number} is not '<64 hex digits>  <file name>': {line[:80]!r}"
+            )
+        out[parts[1].lstrip("*")] = parts[0].lower()
     return out
 
 
@@ -133,16 +154,67 @@ def save_normalization(vecnormalize: Any, path: str | Path) -> None:
     )
 
 
+def _npz_entry(f: Any, path: str | Path, key: str) -> NDArray[Any]:
+    if key not in f.files:
+        raise ValueError(f"{path}: {key}: missing (entries: {sorted(f.files)})")
+    try:
+        a = np.asarray(f[key])
+    except ValueError as e:  # an object array: it would need pickle
+        raise ValueError(f"{path}: {key}: {e}") from None
+    if a.dtype.kind not in "biuf":
+        raise ValueError(f"{path}: {key}: expected real numbers, got dtype {a.dtype}")
+    return a
+
+
+def _npz_scalar(f: Any, path: str | Path, key: str) -> float:
+    a = _npz_entry(f, path, key)
+    if a.shape != ():
+        raise ValueError(f"{path}: {key}: expected a number, got shape {a.shape}")
+    return float(a)
+
+
 def load_normalization(path: str | Path) -> ObsNormalization | None:
     """Read :func:`save_normalization`'s file (never unpickling: ``allow_pickle=False``);
-    ``None`` if the statistics were saved with ``norm_obs=False``."""
-    with np.load(path, allow_pickle=False) as f:
-        if not bool(f["norm_obs"]):
-            return None
-        mean, var = np.array(f["mean"], np.float64), np.array(f["var"], np.float64)
-        if mean.shape != var.shape or not (np.all(np.isfinite(mean)) and np.all(var >= 0)):
-            raise ValueError(f"{path}: mean and var must be finite arrays of one shape, var ≥ 0")
-        return ObsNormalization(mean, var, float(f["clip_obs"]), float(f["epsilon"]))
+    ``None`` if the statistics were saved with ``norm_obs=False``. Checked before use,
+    naming the entry it refuses: ``mean`` and ``var`` finite vectors of one shape,
+    ``var ≥ 0``, ``epsilon`` finite and ``> 0``, ``clip_obs > 0`` (``inf``: no clip)."""
+    try:
+        f = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as e:
+        if isinstance(e, FileNotFoundError):
+            raise
+        raise ValueError(f"{path}: not a data-only .npz ({e})") from None
+    if not hasattr(f, "files"):
+        raise ValueError(f"{path}: not an .npz archive (a single array)")
+    with f:
+        try:
+            return _normalization(f, path)
+        except (zipfile.BadZipFile, OSError, EOFError) as e:
+            raise ValueError(f"{path}: a damaged .npz ({e})") from None
+
+
+def _normalization(f: Any, path: str | Path) -> ObsNormalization | None:
+    if not _npz_scalar(f, path, "norm_obs"):
+        return None
+    mean = np.array(_npz_entry(f, path, "mean"), np.float64)
+    var = np.array(_npz_entry(f, path, "var"), np.float64)
+    if mean.ndim != 1 or mean.size == 0:
+        raise ValueError(f"{path}: mean: expected a vector, got shape {mean.shape}")
+    if var.shape != mean.shape:
+        raise ValueError(f"{path}: var: shape {var.shape} is not mean's {mean.shape}")
+    for key, a in (("mean", mean), ("var", var)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{path}: {key}[{int(np.argmin(np.isfinite(a)))}] is not finite")
+    if np.any(var < 0):
+        i = int(np.argmax(var < 0))
+        raise ValueError(f"{path}: var[{i}] = {var[i]} is negative")
+    epsilon = _npz_scalar(f, path, "epsilon")
+    if not (np.isfinite(epsilon) and epsilon > 0):
+        raise ValueError(f"{path}: epsilon = {epsilon} must be finite and > 0")
+    clip_obs = _npz_scalar(f, path, "clip_obs")
+    if not clip_obs > 0:  # NaN too
+        raise ValueError(f"{path}: clip_obs = {clip_obs} must be > 0")
+    return ObsNormalization(mean, var, clip_obs, epsilon)
 
 
 def _readable(key: str, value: Any) -> Any:
@@ -193,26 +265,136 @@ def _policy_class(entry: dict[str, Any]) -> Any:
     return getattr(importlib.import_module(f"stable_baselines3.{algo}.policies"), name)
 
 
+def _entry(z: zipfile.ZipFile, path: str | Path, name: str) -> bytes:
+    """Entry ``name`` of the zip, at most :data:`MAX_ENTRY_BYTES` once inflated."""
+    try:
+        info = z.getinfo(name)
+    except KeyError:
+        raise ValueError(f"{path}: no entry {name!r} in the zip") from None
+    if info.file_size > MAX_ENTRY_BYTES:
+        raise ValueError(
+            f"{path}: entry {name!r} inflates to {info.file_size} bytes, "
+            f"over MAX_ENTRY_BYTES = {MAX_ENTRY_BYTES}"
+        )
+    try:
+        with z.open(info) as f:
+            blob = f.read(MAX_ENTRY_BYTES + 1)
+    except (zipfile.BadZipFile, OSError, EOFError, NotImplementedError) as e:
+        raise ValueError(f"{path}: entry {name!r} cannot be read: {e}") from None
+    if len(blob) > MAX_ENTRY_BYTES:
+        raise ValueError(
+            f"{path}: entry {name!r} inflates past MAX_ENTRY_BYTES = {MAX_ENTRY_BYTES}"
+        )
+    return blob
+
+
+def _flat_dim(space: Any) -> int:
+    shape = getattr(space, "shape", None) or ()
+    return int(np.prod(shape)) if shape else 1
+
+
+def _layer_sizes(key: str, value: Any) -> list[int]:
+    if not isinstance(value, list):
+        raise ValueError(f"{key}: expected a list of layer sizes, got {type(value).__name__}")
+    for i, n in enumerate(value):
+        if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+            raise ValueError(f"{key}[{i}]: expected a positive int, got {n!r}")
+    return value
+
+
+def parameter_count_bound(kwargs: dict[str, Any], observation_space: Any, action_space: Any) -> int:
+    """An upper bound on the parameters of the networks ``kwargs`` (a policy's
+    ``policy_kwargs``) describe, from ``net_arch`` and the spaces alone: every chain of
+    layers from the observation to the action (or value), counted for the actor, its
+    critics and their target copies."""
+    obs, act = _flat_dim(observation_space), _flat_dim(action_space)
+    arch = kwargs.get("net_arch")
+    if arch is None:
+        chains = [[256, 256]]  # larger than any SB3 default
+    elif isinstance(arch, dict):
+        chains = [_layer_sizes(f"policy_kwargs.net_arch.{k}", v) for k, v in arch.items()]
+    else:
+        chains = [_layer_sizes("policy_kwargs.net_arch", arch)]
+    n_critics = kwargs.get("n_critics", 2)
+    if not isinstance(n_critics, int) or isinstance(n_critics, bool) or not 1 <= n_critics <= 100:
+        raise ValueError(f"policy_kwargs.n_critics: expected an int in [1, 100], got {n_critics!r}")
+    total = 0
+    for chain in chains:
+        sizes = [obs + act, *chain, 2 * act + 1]  # a critic's input, a mean and log std
+        total += sum((a + 1) * b for a, b in itertools.pairwise(sizes))
+    return total * 2 * (1 + n_critics)
+
+
 def load_policy(
     path: str | Path, observation_space: Any, action_space: Any, *, check_digest: bool = False
 ) -> Any:
     """The SB3 policy (PPO's ``ActorCriticPolicy``, ``SACPolicy``, ``TD3Policy``) saved in
     an SB3 ``.zip``, on the CPU in evaluation mode, loaded as data only (see the module
     docstring); its ``predict(obs, deterministic=True)`` is the model's. ``check_digest``:
-    :func:`verify` the file first."""
+    :func:`verify` the file first.
+
+    Bounded: an entry that inflates past :data:`MAX_ENTRY_BYTES` is refused before it is
+    read, and a ``net_arch`` past :data:`MAX_PARAMETERS` (:func:`parameter_count_bound`)
+    before a network is built. A malformed file is a ``ValueError`` that names the file
+    and the entry."""
     import torch
 
     if check_digest:
         verify(path)
-    with zipfile.ZipFile(path) as z:
-        data = json.loads(z.read("data"))
-        blob = io.BytesIO(z.read("policy.pth"))
+    try:
+        z = zipfile.ZipFile(path)
+    except zipfile.BadZipFile as e:
+        raise ValueError(f"{path}: not a zip file ({e})") from None
+    with z:
+        raw = _entry(z, path, "data")
+        try:
+            data = json.loads(raw.decode("utf-8"))
+        except UnicodeDecodeError as e:
+            raise ValueError(
+                f"{path}: entry 'data' is not UTF-8 ({e.reason} at byte {e.start})"
+            ) from None
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: entry 'data' is not JSON ({e})") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: entry 'data' is not a JSON object")
+        if not isinstance(data.get("policy_class"), dict):
+            raise ValueError(f"{path}: entry 'data': policy_class is missing or not an object")
+        kwargs_entry = data.get("policy_kwargs", {})
+        if not isinstance(kwargs_entry, dict):
+            raise ValueError(f"{path}: entry 'data': policy_kwargs is not an object")
+        try:
+            policy_class = _policy_class(data["policy_class"])
+            kwargs = _policy_kwargs(kwargs_entry)
+            count = parameter_count_bound(kwargs, observation_space, action_space)
+        except ValueError as e:
+            raise ValueError(f"{path}: entry 'data': {e}") from None
+        if count > MAX_PARAMETERS:
+            raise ValueError(
+                f"{path}: entry 'data': policy_kwargs.net_arch describes up to {count} parameters, "
+                f"over MAX_PARAMETERS = {MAX_PARAMETERS}"
+            )
+        blob = io.BytesIO(_entry(z, path, "policy.pth"))
+    try:
         weights = torch.load(blob, map_location="cpu", weights_only=True)
-    policy_class = _policy_class(data["policy_class"])
-    kwargs = _policy_kwargs(data.get("policy_kwargs", {}))
+    except Exception as e:  # torch raises many types for a damaged or crafted file
+        raise ValueError(
+            f"{path}: entry 'policy.pth' is not a weights-only state dict ({e})"
+        ) from None
+    if not isinstance(weights, dict):
+        raise ValueError(f"{path}: entry 'policy.pth' is not a state dict")
     if data.get("use_sde"):
         kwargs["use_sde"] = True
-    policy = policy_class(observation_space, action_space, lambda _: 0.0, **kwargs)
-    policy.load_state_dict(weights)
+    try:
+        policy = policy_class(observation_space, action_space, lambda _: 0.0, **kwargs)
+    except (TypeError, ValueError, RuntimeError) as e:
+        raise ValueError(
+            f"{path}: entry 'data': policy_kwargs do not build a policy: {e}"
+        ) from None
+    try:
+        policy.load_state_dict(weights)
+    except (RuntimeError, TypeError, ValueError) as e:
+        raise ValueError(
+            f"{path}: entry 'policy.pth' does not fit the network of 'data': {e}"
+        ) from None
     policy.set_training_mode(False)
     return policy

@@ -45,13 +45,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rmp_gym.artifacts import ObsNormalization, load_normalization, load_policy, verify
+from rmp_gym.artifacts import (
+    DIGESTS,
+    ObsNormalization,
+    _read_digests,
+    load_normalization,
+    load_policy,
+    verify,
+)
 
 __all__ = [
     "DATA_DIR",
     "POLICY_DIR",
     "ShippedPolicy",
     "available",
+    "check_files",
     "load",
     "metadata",
     "theorem1_robust",
@@ -73,6 +81,16 @@ training.tune_expert --objective robust``)."""
 MODEL_SUFFIX = ".zip"
 VECNORMALIZE_SUFFIX = "_vecnormalize.npz"
 METADATA_SUFFIX = ".yml"
+POLICY_SUFFIXES = (
+    MODEL_SUFFIX,
+    METADATA_SUFFIX,
+    VECNORMALIZE_SUFFIX,
+    "_vecnormalize.pkl",
+    "_summary.json",
+)
+"""The files of a policy ``<name>``: ``<name><suffix>``."""
+REQUIRED_SUFFIXES = (MODEL_SUFFIX, METADATA_SUFFIX)
+"""The files every shipped policy has, so ``SHA256SUMS`` must list them."""
 
 
 def _yaml(path: Path) -> dict[str, Any]:
@@ -101,11 +119,29 @@ def _path(name: str, suffix: str) -> Path:
     return POLICY_DIR / (name + suffix)
 
 
+def check_files(name: str) -> None:
+    """Check policy ``name``'s files against the folder's ``SHA256SUMS``: its model and
+    card must be listed there, every file of the policy that it lists must exist and
+    match, and every file of the policy that exists must be listed (``ValueError``
+    naming the file otherwise)."""
+    _path(name, MODEL_SUFFIX)  # a known name
+    listed = _read_digests(POLICY_DIR)
+    for suffix in POLICY_SUFFIXES:
+        file = POLICY_DIR / (name + suffix)
+        if file.name in listed:
+            if not file.is_file():
+                raise ValueError(f"{file}: listed in {DIGESTS} but missing")
+            verify(file)
+        elif suffix in REQUIRED_SUFFIXES or file.exists():
+            raise ValueError(f"{file}: not listed in {POLICY_DIR / DIGESTS}")
+
+
 def metadata(name: str) -> dict[str, Any]:
     """How policy ``name`` was trained (its ``<name>.yml``: ``env_id``, ``config``,
-    versions, command); ``{}`` if it has none."""
+    versions, command), checked against its digest first."""
     path = _path(name, METADATA_SUFFIX)
-    return _yaml(path) if path.exists() else {}
+    verify(path)
+    return _yaml(path)
 
 
 class ShippedPolicy:
@@ -156,10 +192,13 @@ class ShippedPolicy:
 
 def load(name: str) -> ShippedPolicy:
     """Shipped policy ``name`` (one of :func:`available`), on the CPU: its files checked
-    against their SHA-256 digests, then read as data (see the module's security note).
+    against their SHA-256 digests (:func:`check_files`: every file ``SHA256SUMS`` lists for
+    it must be there and match, its ``.yml`` card included, since ``load`` builds the
+    spaces from it), then read as data (see the module's security note).
     The policy class (PPO's, SAC's, TD3's) is the one the zip records."""
     model_path = _path(name, MODEL_SUFFIX)
-    info = metadata(name)
+    check_files(name)
+    info = _yaml(_path(name, METADATA_SUFFIX))
     try:
         import stable_baselines3  # noqa: F401
     except ImportError as e:  # pragma: no cover - depends on the install
@@ -171,12 +210,10 @@ def load(name: str) -> ShippedPolicy:
 
     env_kwargs = dict((info.get("config") or {}).get("env_kwargs") or {})
     obs_space, act_space = spaces_for(make_config(**env_kwargs))
-    model = load_policy(model_path, obs_space, act_space, check_digest=True)
+    model = load_policy(model_path, obs_space, act_space)
     vn_path = POLICY_DIR / (name + VECNORMALIZE_SUFFIX)
-    normalizer = None
-    if vn_path.exists():
-        verify(vn_path)
-        normalizer = load_normalization(vn_path)
+    # check_files: the statistics exist exactly when SHA256SUMS lists them.
+    normalizer = load_normalization(vn_path) if vn_path.exists() else None
     return ShippedPolicy(name, model, normalizer, info)
 
 
