@@ -16,6 +16,12 @@ The law needs raw observations. Given an env whose observations a wrapper change
 observation wrapper, a changed observation space), the expert refuses to be built
 (``ValueError``): build it on the env under the wrapper and feed it raw observations
 (e.g. ``VecNormalize.get_original_obs()``).
+
+Its actions are in the task's action box, so a wrapper that changes what an action means
+(Gymnasium's ``RescaleAction``, ``TransformAction`` or any other action wrapper, a
+changed action space, in a single or a vector env, or an SB3 wrapper with another action
+space) is refused as well, not adapted to. ``ClipAction`` alone is accepted: it clips to
+the env's own box, where the expert's actions already are.
 """
 
 from __future__ import annotations
@@ -49,21 +55,46 @@ def _refuse(what: str) -> None:
     )
 
 
-def _check_single(env: gym.Env[Any, Any], box: gym.spaces.Box) -> None:
-    """A Gymnasium wrapper chain leaves the observations as the env makes them."""
+def _refuse_action(what: str) -> None:
+    raise ValueError(
+        f"env: {what} changes what an action means, but Theorem 1's actions are in the "
+        "task's action box; build the expert on the env under that wrapper and give the "
+        "env its actions directly"
+    )
+
+
+def _keeps_actions(wrapper: Any, clip: type[Any]) -> bool:
+    """``ClipAction`` clips to the inner env's box: the expert's actions pass unchanged."""
+    return isinstance(wrapper, clip)
+
+
+def _check_single(env: gym.Env[Any, Any], box: gym.spaces.Box, act: gym.spaces.Box) -> None:
+    """A Gymnasium wrapper chain leaves the observations as the env makes them, and the
+    actions as the env reads them."""
+    from gymnasium.wrappers import ClipAction
+
     while isinstance(env, gym.Wrapper):
         if isinstance(env, gym.ObservationWrapper):
             _refuse(type(env).__name__)
         if env.observation_space != box:
             _refuse(f"{type(env).__name__} (a changed observation space)")
+        if not _keeps_actions(env, ClipAction):
+            if isinstance(env, gym.ActionWrapper):
+                _refuse_action(type(env).__name__)
+            if env.action_space != env.env.action_space:
+                _refuse_action(f"{type(env).__name__} (a changed action space)")
         env = env.env
+    if env.action_space != act:
+        _refuse_action(f"{type(env).__name__} (a changed action space)")
 
 
 def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
     """Refuse a source whose observations are not the env's raw ones."""
+    from gymnasium.wrappers.vector import ClipAction as VectorClipAction
+
     from rmp_gym.envs.base import spaces_for
 
-    box, _ = spaces_for(config)
+    box, act = spaces_for(config)
     sb3 = _sb3_vec_env_types()
     if sb3 and isinstance(source, sb3[0]):  # an SB3 VecEnv, wrappers first
         venv: Any = source
@@ -72,11 +103,15 @@ def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
                 _refuse("VecNormalize (norm_obs=True)")
             if venv.observation_space != box:
                 _refuse(f"{type(venv).__name__} (a changed observation space)")
+            if venv.action_space != venv.venv.action_space:
+                _refuse_action(f"{type(venv).__name__} (a changed action space)")
             venv = venv.venv
         if venv.observation_space != box:
             _refuse(f"{type(venv).__name__} (a changed observation space)")
+        if venv.action_space != act:
+            _refuse_action(f"{type(venv).__name__} (a changed action space)")
         for env in getattr(venv, "envs", ()):  # DummyVecEnv's single envs
-            _check_single(env, box)
+            _check_single(env, box, act)
     elif isinstance(source, gym.vector.VectorEnv):
         env = source
         while isinstance(env, gym.vector.VectorWrapper):
@@ -84,13 +119,20 @@ def _check_raw(source: Any, config: Mapping[str, Any]) -> None:
                 _refuse(type(env).__name__)
             if env.single_observation_space != box:
                 _refuse(f"{type(env).__name__} (a changed observation space)")
+            if not _keeps_actions(env, VectorClipAction):
+                if isinstance(env, gym.vector.VectorActionWrapper):
+                    _refuse_action(type(env).__name__)
+                if env.single_action_space != env.env.single_action_space:
+                    _refuse_action(f"{type(env).__name__} (a changed action space)")
             env = env.env
         if env.single_observation_space != box:
             _refuse(f"{type(env).__name__} (a changed observation space)")
+        if env.single_action_space != act:
+            _refuse_action(f"{type(env).__name__} (a changed action space)")
         for sub in getattr(env, "envs", ()):  # SyncVectorEnv's single envs
-            _check_single(sub, box)
+            _check_single(sub, box, act)
     elif isinstance(source, gym.Env):
-        _check_single(source, box)
+        _check_single(source, box, act)
 
 
 def _config_of(source: Any) -> dict[str, Any]:
@@ -133,7 +175,9 @@ class Theorem1Policy:
         ``SyncVectorEnv``/``AsyncVectorEnv`` of it, an SB3 ``VecEnv`` (``RMPVecEnv``,
         ``DummyVecEnv``, ``SubprocVecEnv``, wrapped or not), or a configuration (an
         :class:`rmp_gym.EnvConfig` or a dict); ``None``: the default task. An env whose
-        observations a wrapper changes is refused.
+        observations a wrapper changes is refused, and so is one whose actions a wrapper
+        rescales, transforms or otherwise changes (``ClipAction`` alone is accepted: see
+        the module).
     :param gains: Theorem 1 gains (a :class:`rmp_gym.Gains`, or a dict merged into the
         task's); ``None``: the task's ``gains`` (by default the paper's).
 

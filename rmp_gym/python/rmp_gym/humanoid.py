@@ -113,6 +113,8 @@ from rmp_gym import physics
 from rmp_gym.config import default_config, make_config, make_params
 
 __all__ = [
+    "MAX_MOTION_SAMPLES",
+    "MAX_QPOS",
     "WORLD_TO_RMP",
     "HumanoidFit",
     "InertiaTrajectory",
@@ -179,16 +181,31 @@ def _load(mjcf: Any) -> mujoco.MjModel:
     raise TypeError(f"mjcf: expected a path or a mujoco.MjModel, got {type(mjcf).__name__}")
 
 
+MAX_QPOS = 1e3
+"""Largest magnitude of a posture's coordinate (m or rad; a quaternion's are at most 1):
+the env's length bound (``rmp_core::bounds::MAX_LENGTH``). Past it MuJoCo's kinematics
+lose every digit and the moments cannot be decomposed."""
+MAX_MOTION_SAMPLES = 100_000
+"""Most postures :func:`arms_motion` generates (about 22 MB for the humanoid's 28
+coordinates)."""
+
+
 def _posture(
     model: mujoco.MjModel, qpos: ArrayLike | None, field: str = "qpos"
 ) -> NDArray[np.float64]:
     if qpos is None:
         return np.array(model.key_qpos[0] if model.nkey > 0 else model.qpos0, dtype=np.float64)
-    q = np.asarray(qpos, dtype=np.float64)
+    raw = np.asarray(qpos)
+    if raw.dtype.kind not in "iuf":  # complex, bool, strings, objects: not coerced
+        raise TypeError(f"{field}: expected real numbers, got dtype {raw.dtype}")
+    q = raw.astype(np.float64)
     if q.shape != (model.nq,):
         raise ValueError(f"{field}: expected {model.nq} values (model.nq), got shape {q.shape}")
     if not np.all(np.isfinite(q)):
         raise ValueError(f"{field}: contains a non-finite value")
+    if np.any(np.abs(q) > MAX_QPOS):
+        i = int(np.argmax(np.abs(q) > MAX_QPOS))
+        raise ValueError(f"{field}[{i}] = {q[i]} is outside [-{MAX_QPOS:g}, {MAX_QPOS:g}]")
     return q
 
 
@@ -387,7 +404,10 @@ def fit(
         raise ValueError(f"com height: the CoM must lie above the lowest point, got {rho} m")
 
     inertia_rmp = WORLD_TO_RMP @ robot.inertia @ WORLD_TO_RMP.T
-    moments, axes_rmp = _principal(inertia_rmp)
+    try:
+        moments, axes_rmp = _principal(inertia_rmp)
+    except np.linalg.LinAlgError as e:
+        raise ValueError(f"qpos: the posture's inertia cannot be decomposed ({e})") from None
     thickness = _thickness(moments)
     # λ_j + λ_k − λ_i = 2 ∫ x_i² dm ≥ 0 for any body; at round-off it is zero.
     if not np.all(thickness > 16.0 * np.finfo(np.float64).eps * np.sum(moments)):
@@ -677,9 +697,11 @@ def arms_motion(mjcf: Any, n: int = 101) -> NDArray[np.float64]:
     ``qpos0`` with the arms lowered to the sides (``shoulder1, shoulder2 = 60°, −85°``),
     raised overhead (``−85°, 0°``) and lowered again, both shoulders' hinges interpolated
     with a raised cosine (the left arm mirrors the right)."""
+    if isinstance(n, bool | np.bool_) or not isinstance(n, int | np.integer):
+        raise TypeError(f"n: expected an int, got {type(n).__name__} {n!r}")
+    if not 2 <= int(n) <= MAX_MOTION_SAMPLES:
+        raise ValueError(f"n: {n} is outside [2, {MAX_MOTION_SAMPLES}]")
     model = _load(mjcf)
-    if int(n) < 2:
-        raise ValueError(f"n: need at least 2 samples, got {n}")
 
     def adr(name: str) -> int:
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)

@@ -16,7 +16,13 @@ from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import EnvConfig, freeze
-from rmp_gym.envs.base import RESET_ONLY_FIELDS, changed_fields, make_renderer, spaces_for
+from rmp_gym.envs.base import (
+    RESET_ONLY_FIELDS,
+    changed_fields,
+    make_renderer,
+    render_fps,
+    spaces_for,
+)
 
 if TYPE_CHECKING:
     from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
@@ -31,6 +37,7 @@ class CoreBacked:
     typed); ``set_config`` changes it from the next reset (see :meth:`set_config`)."""
 
     render_mode: str | None
+    metadata: dict[str, Any]
     _core: _rmp_gym.BatchEnv
     _env_config: EnvConfig
     _config: dict[str, Any]
@@ -46,6 +53,11 @@ class CoreBacked:
         self._config = self._env_config.to_dict()
         self._frozen = freeze(self._config)
         self._pending = None
+        # One frame per control step, whichever dt the task runs now.
+        self.metadata = {
+            **getattr(self, "metadata", {}),
+            "render_fps": render_fps(self._config["dt"]),
+        }
 
     @property
     def config(self) -> dict[str, Any]:
@@ -225,8 +237,45 @@ class CoreBacked:
             d["_env_config"] = EnvConfig(d["_config"])
         if isinstance(d.get("_pending"), Mapping):
             d["_pending"] = EnvConfig(d["_pending"])
+        if not isinstance(d["_env_config"], EnvConfig):
+            raise ValueError("pickle: _env_config is not an EnvConfig")
         self.__dict__.update(d)
-        self._frozen = freeze(self._config)
+        self._check_restored()
+        # One source of truth: what the front end reports is rebuilt from the typed
+        # configuration that the core was just checked to run.
+        self._init_config(self._env_config)
+        self._pending = d.get("_pending")
+
+    def _check_restored(self) -> None:
+        """The Python half of a pickle agrees with its core half: the core runs the
+        configuration the front end reports, for as many envs, and the spaces are the
+        ones that configuration makes (``ValueError`` naming what differs)."""
+        want = self._core_config(self._env_config).to_dict()
+        got = self._core.config.to_dict()
+        if want != got:
+            fields = changed_fields(want, got)
+            raise ValueError(
+                f"pickle: the front end's configuration differs from its core's in "
+                f"{', '.join(fields)}"
+            )
+        n = getattr(self, "num_envs", 1)
+        if n != self._core.num_envs:
+            raise ValueError(f"pickle: num_envs = {n!r} but the core has {self._core.num_envs}")
+        obs, act = spaces_for(self._env_config)
+        if self._observation_box() != obs:
+            raise ValueError("pickle: the observation space is not the configuration's")
+        for name in ("action_space", "single_action_space"):
+            space = getattr(self, name, None)
+            if name == "action_space" and hasattr(self, "single_action_space"):
+                continue  # the batched space, checked below
+            if space is not None and space != act:
+                raise ValueError(f"pickle: {name} is not the configuration's")
+        if hasattr(self, "single_observation_space"):
+            from gymnasium.vector.utils import batch_space
+
+            for name, single in (("observation_space", obs), ("action_space", act)):
+                if getattr(self, name) != batch_space(single, n):
+                    raise ValueError(f"pickle: {name} is not the configuration's, batched")
 
 
 # -- the per-env contract of a batch ------------------------------------------------------
