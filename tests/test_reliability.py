@@ -180,11 +180,13 @@ def test_thread_count_setter_is_bounded_and_changes_nothing_on_error() -> None:
 
 
 def _env_with_infinite_energy() -> Any:
-    x = physics.paper_initial_state().to_array()
-    x[11] = 1e300  # Ω_L,1: finite, but its kinetic energy overflows
-    env = gym.make("RMPBalance-v0")
-    _, info = env.reset(seed=0, options={"state": x})
-    assert info["energy"] == np.inf
+    """An absurd push (1e300 N·s): the episode ends ``non_finite`` and its last info
+    reports the energy of the pushed, finite state, which overflows. (A start state with
+    such rates is refused at reset since issue 21.)"""
+    env = gym.make("RMPBalance-v0", pushes={"probability": 1.0, "impulse": [1e300, 1e300]})
+    env.reset(seed=0)
+    *_, terminated, _, info = env.step(np.zeros(7, np.float32))
+    assert terminated and info["reason"] == "non_finite" and info["energy"] == np.inf
     return env
 
 
