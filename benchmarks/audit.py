@@ -36,8 +36,42 @@ from typing import Any
 
 import numpy as np
 
-CLASSES = ["configs", "states", "actions", "seeds", "counts", "snapshots", "physics", "sizes"]
-OUTCOMES = ["accepted", "clean error", "internal error", "silent nonsense", "crash", "hang"]
+CLASSES = [
+    "configs",
+    "states",
+    "actions",
+    "seeds",
+    "counts",
+    "snapshots",
+    "physics",
+    "sizes",
+    "threads",
+    "artefacts",
+    "physics extremes",
+]
+OUTCOMES = [
+    "accepted",
+    "clean error",
+    "internal error",
+    "silent nonsense",
+    "unbounded allocation",
+    "crash",
+    "hang",
+]
+# Classes whose worker runs under an address-space limit (what it has mapped after its
+# imports, plus this): an allocation past it is a MemoryError, counted as unbounded.
+LIMITED = {"artefacts": 2 << 30, "physics extremes": 2 << 30}
+# The artefact mutations (`artefacts` class).
+ARTEFACT_KINDS = [
+    "none",
+    "missing",
+    "edited",
+    "digest line",
+    "zip entry",
+    "npz entry",
+    "net_arch",
+    "oversized",
+]
 FIELD = re.compile(r"^[A-Za-z_]\w*(\.\w+|\[\d+\])*(:|\s|=|$)")
 
 
@@ -119,6 +153,28 @@ def case(cls: str, rng: np.random.Generator) -> dict[str, Any]:
         if 1e5 < duration / h <= 1e9:  # valid but minutes long: keep the audit short
             duration = 1e5 * h * float(rng.uniform(0.1, 1.0))
         return {"duration": duration, "h": h, "record_every": float(10.0 ** rng.uniform(-15, 2))}
+    if cls == "threads":
+        op = str(rng.choice(["step", "reset", "state", "snapshot", "set_config", "pickle", "fork"]))
+        return {
+            "op": op,
+            "num_envs": int(rng.choice([64, 512, 4096])),
+            "threads": int(rng.integers(1, 3)),
+        }
+    if cls == "artefacts":
+        kind = ARTEFACT_KINDS[int(rng.integers(len(ARTEFACT_KINDS)))]
+        if kind == "oversized" and rng.random() < 0.8:  # 256 MiB of deflate each: a few
+            kind = "zip entry"
+        return {"kind": kind, "pick": int(rng.integers(1 << 30)), "value": _junk(rng)}
+    if cls == "physics extremes":
+        fn = str(rng.choice(["step", "energy", "lyapunov", "power", "reset"]))
+        return {
+            "fn": fn,
+            "dt": float(10.0 ** rng.uniform(-330, 300)) if rng.random() < 0.5 else 0.01,
+            "input": float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-3, 300)),
+            "substeps": int(rng.choice([1, 2, 100, 10_000])),
+            "rate": (int(rng.choice([1, 11, 12, 13, 23, 24, 25, 29, 30, 31]))),
+            "rate_value": float(rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-3, 300)),
+        }
     raise ValueError(cls)
 
 
@@ -153,6 +209,10 @@ def run(cls: str, c: dict[str, Any]) -> str:
     from rmp_gym import _rmp_gym, physics
     from rmp_gym.sb3 import RMPVecEnv
 
+    if cls == "threads":
+        return _threads(c)
+    if cls == "artefacts":
+        return _artefacts(c)
     env: Any = None
     before = None
     try:
@@ -207,6 +267,8 @@ def run(cls: str, c: dict[str, Any]) -> str:
         if cls == "sizes":
             out = physics.closed_loop(**c)
             return "accepted" if np.all(np.isfinite(out["states"])) else "silent nonsense"
+        if cls == "physics extremes":
+            return _physics_extremes(c)
         raise ValueError(cls)
     except (ValueError, TypeError, MemoryError, OverflowError) as e:
         msg = str(e)
@@ -221,15 +283,232 @@ def run(cls: str, c: dict[str, Any]) -> str:
         return "internal error"
 
 
+def _physics_extremes(c: dict[str, Any]) -> str:
+    """``physics`` at extreme steps, inputs and rates, and ``reset`` to a state with an
+    extreme rate: a finite, valid answer or an error naming a field."""
+    import gymnasium as gym
+
+    from rmp_gym import physics
+
+    x = physics.paper_initial_state().to_array()
+    u = np.full(7, c["input"])
+    if c["fn"] == "step":
+        y = physics.step(x, u, c["dt"], substeps=c["substeps"]).to_array()
+        physics.validate_state(y)  # what it returns, every other call accepts
+        return "accepted" if np.all(np.isfinite(y)) else "silent nonsense"
+    x[c["rate"]] = c["rate_value"]
+    if c["fn"] == "reset":
+        env = gym.make("RMPBalance-v0")
+        obs, info = env.reset(seed=0, options={"state": x})
+        finite = np.isfinite(info["energy"]) and np.isfinite(info["lyapunov"])
+        return "accepted" if finite and env.observation_space.contains(obs) else "silent nonsense"
+    f = {"energy": physics.energy, "lyapunov": physics.lyapunov, "power": physics.power}[c["fn"]]
+    out = f(x, u) if c["fn"] == "power" else f(x)
+    return "accepted" if np.isfinite(out) else "silent nonsense"
+
+
+def _threads(c: dict[str, Any]) -> str:
+    """One batch stepped by a second thread while this one makes another call (or
+    forks): every call works, or fails with a clear error (a fork child's names the fork)."""
+    import os
+    import pickle
+    import threading
+
+    from rmp_gym import _rmp_gym
+
+    n = c["num_envs"]
+    core = _rmp_gym.BatchEnv({"substeps": 50}, n, 0, "next_step", c["threads"])
+    a = np.zeros((n, 7), np.float32)
+    errors: list[BaseException] = []
+    started = threading.Event()
+
+    def stepper() -> None:
+        started.set()
+        for _ in range(20):
+            try:
+                core.step(a)
+            except BaseException as e:
+                errors.append(e)
+                return
+
+    t = threading.Thread(target=stepper)
+    t.start()
+    started.wait()
+    ok = True
+    try:
+        for _ in range(5):
+            if c["op"] == "step":
+                obs, *_ = core.step(a)
+                ok &= bool(np.all(np.isfinite(obs)))
+            elif c["op"] == "reset":
+                core.reset()
+            elif c["op"] == "state":
+                ok &= bool(np.all(np.isfinite(core.states())))
+            elif c["op"] == "snapshot":
+                _rmp_gym.BatchEnv.from_snapshot(core.snapshot())
+            elif c["op"] == "set_config":
+                core.set_config({"substeps": 50})
+            elif c["op"] == "pickle":
+                from rmp_gym.sb3 import RMPVecEnv
+
+                v = RMPVecEnv(num_envs=4, seed=0)
+                pickle.loads(pickle.dumps(v))
+                _rmp_gym.BatchEnv.from_snapshot(core.snapshot())
+            elif c["op"] == "fork":
+                pid = os.fork()
+                if pid == 0:  # a usable env, or an error that names the fork
+                    code = 0
+                    try:
+                        core.states()
+                    except RuntimeError as e:
+                        code = 0 if "forked" in str(e) else 3
+                    except BaseException:
+                        code = 4
+                    os._exit(code)
+                _, status = os.waitpid(pid, 0)  # a hang is the parent's timeout
+                ok &= os.waitstatus_to_exitcode(status) == 0
+    except Exception as e:
+        errors.append(e)
+    t.join()
+    if errors:
+        return "internal error"
+    return "accepted" if ok else "silent nonsense"
+
+
+def _artefacts(c: dict[str, Any]) -> str:
+    """A copy of a shipped policy's files with one mutation, loaded through
+    ``policies.load`` (digests) and ``artifacts.load_policy``/``load_normalization`` (a
+    user's own files): an unchanged copy loads; a changed one is a ``ValueError`` that
+    names the file, or loads only where the change leaves every checked value valid."""
+    import json
+    import shutil
+    import tempfile
+    import zipfile
+    from pathlib import Path
+
+    from rmp_gym import artifacts, policies
+    from rmp_gym.envs.base import spaces_for
+
+    name = "ppo_fast"
+    tmp = Path(tempfile.mkdtemp())
+    src = policies.POLICY_DIR
+    for f in src.iterdir():
+        if f.name.startswith(name) or f.name == artifacts.DIGESTS:
+            shutil.copy(f, tmp / f.name)
+    files = sorted(f.name for f in tmp.iterdir() if f.name.startswith(name))
+    pick, kind, value = c["pick"], c["kind"], c["value"]
+    target = tmp / files[pick % len(files)]
+    direct = None  # a file read without digests, by the user-file loaders
+    if kind == "missing":
+        target.unlink()
+    elif kind == "edited":
+        data = bytearray(target.read_bytes())
+        data[pick % len(data)] ^= 1 + pick % 255
+        target.write_bytes(bytes(data))
+    elif kind == "digest line":
+        sums = tmp / artifacts.DIGESTS
+        sums.write_text(sums.read_text() + str(value)[:80] + "\n")
+    elif kind in ("zip entry", "net_arch", "oversized"):
+        zpath = tmp / f"{name}.zip"
+        out = tmp / "user.zip"
+        with zipfile.ZipFile(zpath) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+            entries = zin.namelist()
+            victim = entries[pick % len(entries)]
+            for e in entries:
+                blob = zin.read(e)
+                if kind == "net_arch" and e == "data":
+                    d = json.loads(blob)
+                    d["policy_kwargs"]["net_arch"] = [int(10 ** (2 + pick % 4))] * (1 + pick % 3)
+                    blob = json.dumps(d).encode()
+                elif kind == "zip entry" and e == victim:
+                    if pick % 3 == 0:
+                        continue  # dropped
+                    blob = (
+                        json.dumps(value).encode()
+                        if pick % 3 == 1
+                        else bytes(blob[: len(blob) // 2])
+                    )
+                if kind == "oversized" and e == "data":
+                    with zout.open("data", "w", force_zip64=True) as f:
+                        for _ in range(artifacts.MAX_ENTRY_BYTES // (1 << 24) + 1):
+                            f.write(b" " * (1 << 24))
+                    continue
+                zout.writestr(e, blob)
+        direct = out
+    elif kind == "npz entry":
+        npz = tmp / f"{name}_vecnormalize.npz"
+        with np.load(npz) as f:
+            d = {k: f[k] for k in f.files}
+        key = sorted(d)[pick % len(d)]
+        d[key] = np.asarray(value) if not isinstance(value, dict) else np.zeros(3)
+        np.savez(tmp / "user.npz", **d)
+        direct = tmp / "user.npz"
+    changed = kind != "none"
+    saved = policies.POLICY_DIR
+    policies.POLICY_DIR = tmp
+    try:
+        if direct is None:
+            policy = policies.load(name)
+            obs = np.zeros(32, np.float32)
+            action = policy(obs)
+            fine = bool(np.all(np.isfinite(action)))
+            # A change that reached a checked file must have been refused.
+            return "accepted" if fine and not changed else "silent nonsense"
+        if direct.suffix == ".npz":
+            norm = artifacts.load_normalization(direct)
+            if norm is None:
+                return "accepted"
+            z = norm(np.zeros(norm.mean.shape))
+            return "accepted" if np.all(np.isfinite(z)) else "silent nonsense"
+        obs_space, act_space = spaces_for(rmp_gym_config())
+        model = artifacts.load_policy(direct, obs_space, act_space)
+        a, _ = model.predict(np.zeros(32, np.float32), deterministic=True)
+        return "accepted" if np.all(np.isfinite(a)) else "silent nonsense"
+    except MemoryError:
+        return "unbounded allocation"
+    except (ValueError, TypeError) as e:
+        # Names the file (its path or name) it refuses.
+        return "clean error" if tmp.name in str(e) or name in str(e) else "silent nonsense"
+    except Exception:
+        return "internal error"
+    finally:
+        policies.POLICY_DIR = saved
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def rmp_gym_config() -> Any:
+    import rmp_gym
+
+    return rmp_gym.make_config()
+
+
+def _limit_memory(extra: int) -> None:
+    import resource
+
+    with open("/proc/self/statm") as f:
+        mapped = int(f.read().split()[0]) * resource.getpagesize()
+    resource.setrlimit(resource.RLIMIT_AS, (mapped + extra, mapped + extra))
+
+
 def _worker(cls: str, jobs: Any, results: Any) -> None:
     import warnings
 
     warnings.simplefilter("ignore")
+    if cls in LIMITED:
+        import gymnasium  # noqa: F401  # everything a case needs, loaded before the limit
+        import stable_baselines3  # noqa: F401
+        import torch  # noqa: F401
+
+        import rmp_gym  # noqa: F401
+
+        _limit_memory(LIMITED[cls])
     while (job := jobs.get()) is not None:
         results.put((job[0], run(cls, job[1])))
 
 
-def audit_class(cls: str, cases: list[dict[str, Any]], timeout: float) -> Counter[str]:
+def audit_class(
+    cls: str, cases: list[dict[str, Any]], timeout: float, startup: float = 120.0
+) -> Counter[str]:
     ctx = mp.get_context("spawn")
     counts: Counter[str] = Counter()
     i = 0
@@ -237,10 +516,14 @@ def audit_class(cls: str, cases: list[dict[str, Any]], timeout: float) -> Counte
         jobs, results = ctx.Queue(), ctx.Queue()
         w = ctx.Process(target=_worker, args=(cls, jobs, results), daemon=True)
         w.start()
+        first = True
         while i < len(cases):
             jobs.put((i, cases[i]))
             try:
-                _, outcome = results.get(timeout=timeout + 20.0 * (i == 0))  # start-up
+                # Each worker's first case also waits for its start-up (imports), which
+                # a loaded machine makes long: a restarted worker gets it too.
+                _, outcome = results.get(timeout=timeout + startup * first)
+                first = False
             except queue.Empty:
                 counts["crash" if not w.is_alive() else "hang"] += 1
                 w.kill()
@@ -260,27 +543,31 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timeout", type=float, default=20.0, help="seconds before a case is a hang")
     p.add_argument("--out", default="results/audit.md")
+    p.add_argument("--classes", nargs="+", default=CLASSES, choices=CLASSES, help="a subset")
     args = p.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     rows = []
     t0 = time.perf_counter()
     for cls in CLASSES:
-        cases = [case(cls, rng) for _ in range(args.cases)]
+        cases = [case(cls, rng) for _ in range(args.cases)]  # drawn for every class
+        if cls not in args.classes:
+            continue
         counts = audit_class(cls, cases, args.timeout)
         rows.append((cls, args.cases, counts))
         print(cls, dict(counts), flush=True)
     total: Counter[str] = sum((c for *_, c in rows), Counter())
     head = "| class | cases | " + " | ".join(OUTCOMES) + " |"
+    subset = "" if args.classes == CLASSES else " --classes " + " ".join(map(repr, args.classes))
     lines = [
         "# Bad-input audit",
         "",
-        f"`python -m benchmarks.audit --cases {args.cases} --seed {args.seed}` "
+        f"`python -m benchmarks.audit --cases {args.cases} --seed {args.seed}{subset}` "
         f"({time.perf_counter() - t0:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
         "",
         head,
         "|" + "---|" * (len(OUTCOMES) + 2),
     ]
-    for cls, n, counts in [*rows, ("**all**", args.cases * len(CLASSES), total)]:
+    for cls, n, counts in [*rows, ("**all**", args.cases * len(rows), total)]:
         lines.append(f"| {cls} | {n} | " + " | ".join(str(counts[o]) for o in OUTCOMES) + " |")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
