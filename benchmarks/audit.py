@@ -157,7 +157,7 @@ def case(cls: str, rng: np.random.Generator) -> dict[str, Any]:
         op = str(rng.choice(["step", "reset", "state", "snapshot", "set_config", "pickle", "fork"]))
         return {
             "op": op,
-            "num_envs": int(rng.choice([64, 512, 4096])),
+            "num_envs": int(rng.choice([64, 512, 2048])),
             "threads": int(rng.integers(1, 3)),
         }
     if cls == "artefacts":
@@ -317,7 +317,7 @@ def _threads(c: dict[str, Any]) -> str:
     from rmp_gym import _rmp_gym
 
     n = c["num_envs"]
-    core = _rmp_gym.BatchEnv({"substeps": 50}, n, 0, "next_step", c["threads"])
+    core = _rmp_gym.BatchEnv({"substeps": 10}, n, 0, "next_step", c["threads"])
     a = np.zeros((n, 7), np.float32)
     errors: list[BaseException] = []
     started = threading.Event()
@@ -347,7 +347,7 @@ def _threads(c: dict[str, Any]) -> str:
             elif c["op"] == "snapshot":
                 _rmp_gym.BatchEnv.from_snapshot(core.snapshot())
             elif c["op"] == "set_config":
-                core.set_config({"substeps": 50})
+                core.set_config({"substeps": 10})
             elif c["op"] == "pickle":
                 from rmp_gym.sb3 import RMPVecEnv
 

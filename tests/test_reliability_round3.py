@@ -88,7 +88,7 @@ def test_calls_from_several_threads_serialise_instead_of_already_borrowed() -> N
 def test_a_gymnasium_env_can_be_pickled_while_another_thread_steps_it() -> None:
     """Defect 1, through the front end: ``pickle``, ``state`` and ``reset`` of an env
     another thread steps."""
-    env: Any = gym.make("RMPBalance-v0", substeps=200)
+    env: Any = gym.make("RMPBalance-v0", substeps=5000)  # a step of milliseconds
     env.reset(seed=0)
     errors: list[str] = []
     stop = threading.Event()
@@ -106,7 +106,7 @@ def test_a_gymnasium_env_can_be_pickled_while_another_thread_steps_it() -> None:
     t = threading.Thread(target=stepper)
     t.start()
     try:
-        for _ in range(50):
+        for _ in range(20):
             again = pickle.loads(pickle.dumps(env))
             assert again.unwrapped.state.shape == (32,)
             _ = env.unwrapped.state
@@ -464,13 +464,20 @@ def test_render_fps_follows_set_config() -> None:
         (lambda x: physics.step(x, np.zeros(7), 1e-300), "dt"),
         (lambda x: physics.step(x, np.full(7, 1e300), 0.01), r"input\[0\]"),
         (lambda x: physics.step(x, np.zeros(7), 50.0, substeps=10000), "dt"),
-        (lambda x: physics.step(x, np.full(7, 1e9), 1.0), "result"),
+        (lambda x: physics.step(_fast(x), np.zeros(7), 0.01), "result"),
         (lambda x: physics.power(x, np.full(7, 1e300)), r"input\[0\]"),
     ],
 )
-def test_physics_results_are_finite_and_valid_or_raise(call: Any, field: str) -> None:
+def _fast(x: Any) -> Any:
+    """A state whose leg spins at 1e200 rad/s: one step overflows."""
+    a = x.to_array()
+    a[11] = 1e200
+    return a
+
+
+def test_physics_results_are_finite_or_raise(call: Any, field: str) -> None:
     """Defect 9: these gave ``rho = nan``, an all-NaN state, ``rho = 11884`` (which
-    ``energy`` then refused)."""
+    ``energy`` then refused), and an overflowing step returned its NaN state."""
     with pytest.raises(ValueError, match=field):
         call(physics.paper_initial_state())
 

@@ -175,12 +175,13 @@ pub fn step<'py>(
             Ok(())
         })
     })?;
-    // The result is one that every other call accepts, or an error: a step that leaves
-    // the model's limits (or overflows) is refused, not returned.
-    if let Err(e) = x.validate_for(m, &p) {
+    // The result is finite, with rotations that are rotations, or an error: a step that
+    // overflows is refused, not returned. (It may leave the model's limits: integrating
+    // past them is what a reference integration does; the envs end the episode there.)
+    if let Err(e) = x.validate_structure() {
         return Err(invalid(
             "result",
-            format!("the state after the step is not valid ({e}); take a smaller dt or input"),
+            format!("the state after the step is not finite ({e}); take a smaller dt or input"),
         ));
     }
     Ok(arr(py, &state_to_vec(&x)))
