@@ -457,6 +457,13 @@ def test_render_fps_follows_set_config() -> None:
 # -- defects 8, 9: the physics API and humanoid --------------------------------------------
 
 
+def _fast(x: Any) -> Any:
+    """A state whose leg spins at 1e200 rad/s: one step overflows."""
+    a = x.to_array()
+    a[11] = 1e200
+    return a
+
+
 @pytest.mark.parametrize(
     "call, field",
     [
@@ -468,13 +475,6 @@ def test_render_fps_follows_set_config() -> None:
         (lambda x: physics.power(x, np.full(7, 1e300)), r"input\[0\]"),
     ],
 )
-def _fast(x: Any) -> Any:
-    """A state whose leg spins at 1e200 rad/s: one step overflows."""
-    a = x.to_array()
-    a[11] = 1e200
-    return a
-
-
 def test_physics_results_are_finite_or_raise(call: Any, field: str) -> None:
     """Defect 9: these gave ``rho = nan``, an all-NaN state, ``rho = 11884`` (which
     ``energy`` then refused), and an overflowing step returned its NaN state."""
