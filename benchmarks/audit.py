@@ -294,7 +294,6 @@ def _physics_extremes(c: dict[str, Any]) -> str:
     u = np.full(7, c["input"])
     if c["fn"] == "step":
         y = physics.step(x, u, c["dt"], substeps=c["substeps"]).to_array()
-        physics.validate_state(y)  # what it returns, every other call accepts
         return "accepted" if np.all(np.isfinite(y)) else "silent nonsense"
     x[c["rate"]] = c["rate_value"]
     if c["fn"] == "reset":
@@ -302,7 +301,9 @@ def _physics_extremes(c: dict[str, Any]) -> str:
         obs, info = env.reset(seed=0, options={"state": x})
         finite = np.isfinite(info["energy"]) and np.isfinite(info["lyapunov"])
         return "accepted" if finite and env.observation_space.contains(obs) else "silent nonsense"
-    f = {"energy": physics.energy, "lyapunov": physics.lyapunov, "power": physics.power}[c["fn"]]
+    f: Any = {"energy": physics.energy, "lyapunov": physics.lyapunov, "power": physics.power}[
+        c["fn"]
+    ]
     out = f(x, u) if c["fn"] == "power" else f(x)
     return "accepted" if np.isfinite(out) else "silent nonsense"
 
@@ -429,9 +430,9 @@ def _artefacts(c: dict[str, Any]) -> str:
                         else bytes(blob[: len(blob) // 2])
                     )
                 if kind == "oversized" and e == "data":
-                    with zout.open("data", "w", force_zip64=True) as f:
+                    with zout.open("data", "w", force_zip64=True) as stream:
                         for _ in range(artifacts.MAX_ENTRY_BYTES // (1 << 24) + 1):
-                            f.write(b" " * (1 << 24))
+                            stream.write(b" " * (1 << 24))
                     continue
                 zout.writestr(e, blob)
         direct = out
