@@ -8,11 +8,11 @@ use rmp_core::env::{
     ACT_DIM, ActionLimits, AutoresetMode, BatchEnv, EnvConfig, Kernel, OBS_DIM, Pushes, Termination,
 };
 
-/// Ankle torques of 1e200 N·m (valid limits, absurd values) overflow the rates within a
-/// step: `exp` then meets an infinite angle and the state turns NaN.
+/// Ankle torques of 1e9 N·m (`bounds::MAX_INPUT`: valid limits, absurd values) overflow the rates
+/// within a step: `exp` then meets an infinite angle and the state turns NaN.
 fn blow_up_config() -> EnvConfig {
     EnvConfig {
-        action: ActionLimits { tau_l: Vector3::repeat(1e200), ..ActionLimits::default() },
+        action: ActionLimits { tau_l: Vector3::repeat(1e9), ..ActionLimits::default() },
         ..EnvConfig::default()
     }
 }
