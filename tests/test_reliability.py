@@ -27,8 +27,10 @@ from rmp_gym import Theorem1Policy, _rmp_gym, physics
 from rmp_gym.sb3 import RMPVecEnv
 
 
-def run_python(code: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
-    """Run ``code`` in a fresh interpreter; a hang fails the test at ``timeout``."""
+def run_python(code: str, timeout: float = 180.0) -> subprocess.CompletedProcess[str]:
+    """Run ``code`` in a fresh interpreter; a hang fails the test at ``timeout`` (a hang
+    never ends, so the bound only needs to exceed a start-up of rmp_gym, SB3 and torch on
+    a loaded 2-core machine, which took over 30 s under pytest -n 2 at a load of 8)."""
     return subprocess.run(
         [sys.executable, "-c", textwrap.dedent(code)],
         capture_output=True,
@@ -143,7 +145,6 @@ def test_oversized_requests_are_value_errors_not_aborts_or_hangs(code: str, fiel
         else:
             raise SystemExit("accepted")
         """,
-        timeout=30,
     )
     assert_clean_exit(p)
 
@@ -180,11 +181,13 @@ def test_thread_count_setter_is_bounded_and_changes_nothing_on_error() -> None:
 
 
 def _env_with_infinite_energy() -> Any:
-    x = physics.paper_initial_state().to_array()
-    x[11] = 1e300  # Ω_L,1: finite, but its kinetic energy overflows
-    env = gym.make("RMPBalance-v0")
-    _, info = env.reset(seed=0, options={"state": x})
-    assert info["energy"] == np.inf
+    """An absurd push (1e300 N·s): the episode ends ``non_finite`` and its last info
+    reports the energy of the pushed, finite state, which overflows. (A start state with
+    such rates is refused at reset since issue 21.)"""
+    env = gym.make("RMPBalance-v0", pushes={"probability": 1.0, "impulse": [1e300, 1e300]})
+    env.reset(seed=0)
+    *_, terminated, _, info = env.step(np.zeros(7, np.float32))
+    assert terminated and info["reason"] == "non_finite" and info["energy"] == np.inf
     return env
 
 
