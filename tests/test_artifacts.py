@@ -63,8 +63,13 @@ def test_data_only_loaders_act_exactly_as_sb3s_own() -> None:
     assert norm is not None
     np.testing.assert_array_equal(norm(obs), vn.normalize_obs(obs))
     want, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
+    # The network read as data is SB3's own, bit for bit ...
+    net, _ = ours.policy.predict(norm(obs), deterministic=True)
+    np.testing.assert_array_equal(net, want)
+    # ... and the deterministic actions, evaluated in float64 (rmp_gym.mlp), are its
+    # float32 forward's to float32 rounding (16 ulps of 1.0).
     got, _ = ours.predict(obs, deterministic=True)
-    np.testing.assert_array_equal(got, np.clip(want, -1, 1))
+    np.testing.assert_allclose(got, np.clip(want, -1, 1), rtol=0, atol=2.0**-19)
 
 
 class _Payload:

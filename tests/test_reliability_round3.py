@@ -434,7 +434,10 @@ def test_a_dt_too_short_to_advance_time_is_refused(make: Any) -> None:
 
 
 def test_the_shortest_dt_builds_an_env_with_a_finite_render_fps() -> None:
-    env = gym.make("RMPBalance-v0", dt=1e-6)
+    from rmp_gym.envs.base import EpisodeDurationWarning
+
+    with pytest.warns(EpisodeDurationWarning):  # 1000 steps of 1 µs: a valid, short task
+        env = gym.make("RMPBalance-v0", dt=1e-6)
     env.reset(seed=0)
     env.step(np.zeros(7, np.float32))
     assert env.metadata["render_fps"] == 1_000_000

@@ -76,7 +76,8 @@ def test_sac_loads_as_data_and_acts_as_sac_load(sac_run: Path) -> None:
         vn = pickle.load(f)  # made by this test
     ours = LearnedPolicy(sac_run / "model.zip", sac_run / "vecnormalize.npz")
     want, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
-    np.testing.assert_array_equal(ours.predict(obs)[0], np.clip(want, -1, 1))
+    # Deterministic actions in float64 (rmp_gym.mlp): SB3's to float32 rounding.
+    np.testing.assert_allclose(ours.predict(obs)[0], np.clip(want, -1, 1), rtol=0, atol=2.0**-19)
     norm = load_normalization(sac_run / "vecnormalize.npz")
     assert norm is not None
 
@@ -103,7 +104,7 @@ def test_a_shipped_sac_policy_is_a_benchmark_row(
         vn = pickle.load(f)
     obs = np.random.default_rng(2).uniform(-1, 1, (64, 32)).astype(np.float32)
     want, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
-    np.testing.assert_array_equal(pol.predict(obs)[0], np.clip(want, -1, 1))
+    np.testing.assert_allclose(pol.predict(obs)[0], np.clip(want, -1, 1), rtol=0, atol=2.0**-19)
 
 
 def test_overrides() -> None:

@@ -359,6 +359,7 @@ class Theorem1Expert:
     def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """Actions (``N × 7``) for observations (``N × 32``), mapped into the action box."""
 
+@final
 class MlpActor:
     """A learned actor's dense layers, evaluated in float64 in one fixed order."""
 

@@ -149,8 +149,12 @@ def warn_episode_duration(out: Mapping[str, Any], preset: str = "balance") -> No
     if dt is None or _given(out, "max_episode_steps") is not None:
         return
     task = preset_config(preset)
-    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task["dt"] or dt <= 0:
-        return  # the task's own, or a bad value, which the config refuses naming it
+    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task["dt"]:
+        return  # the task's own, or a bad type, which the config refuses naming it
+    try:
+        EnvConfig(dt=dt)
+    except ValueError:
+        return  # out of bounds (dt ≥ MIN_DT, ≤ MAX_DT): the config refuses it, naming it
     steps, base = task["max_episode_steps"], task["dt"]
     import warnings
 
