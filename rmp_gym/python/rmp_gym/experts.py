@@ -170,6 +170,26 @@ def _config_of(source: Any, who: str = "Theorem 1") -> dict[str, Any]:
     return config
 
 
+def observation_batch(observation: Any) -> tuple[NDArray[np.float32], bool]:
+    """One observation ``(32,)`` or a batch ``(N, 32)`` as a contiguous float32 batch, and
+    whether it was one; ``ValueError`` for another dtype, shape or a non-finite value."""
+    obs = np.asarray(observation)
+    if obs.dtype.kind != "f":
+        raise ValueError(f"observation: expected a floating-point array, got {obs.dtype}")
+    if obs.ndim not in (1, 2) or obs.shape[-1] != _rmp_gym.OBS_DIM:
+        raise ValueError(
+            f"observation: expected shape ({_rmp_gym.OBS_DIM},) or "
+            f"(N, {_rmp_gym.OBS_DIM}), got {obs.shape}"
+        )
+    single = obs.ndim == 1
+    with np.errstate(over="ignore"):
+        batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
+    # Checked after the conversion: a float64 value beyond float32's range is inf.
+    if not np.all(np.isfinite(batch)):
+        raise ValueError("observation: contains a non-finite value (as float32)")
+    return batch, single
+
+
 class Theorem1Policy:
     """The Lyapunov controller of Theorem 1 acting through the action box.
 
@@ -201,20 +221,7 @@ class Theorem1Policy:
     ) -> tuple[NDArray[np.float32], tuple[np.ndarray, ...] | None]:
         """Actions for one observation ``(32,)`` or a batch ``(N, 32)``; ``state`` is
         passed through (the law is memoryless)."""
-        obs = np.asarray(observation)
-        if obs.dtype.kind != "f":
-            raise ValueError(f"observation: expected a floating-point array, got {obs.dtype}")
-        if obs.ndim not in (1, 2) or obs.shape[-1] != _rmp_gym.OBS_DIM:
-            raise ValueError(
-                f"observation: expected shape ({_rmp_gym.OBS_DIM},) or "
-                f"(N, {_rmp_gym.OBS_DIM}), got {obs.shape}"
-            )
-        single = obs.ndim == 1
-        with np.errstate(over="ignore"):
-            batch = np.ascontiguousarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
-        # Checked after the conversion: a float64 value beyond float32's range is inf.
-        if not np.all(np.isfinite(batch)):
-            raise ValueError("observation: contains a non-finite value (as float32)")
+        batch, single = observation_batch(observation)
         actions = self._expert.actions(batch)
         return (actions[0] if single else actions), state
 

@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rmp_gym import _rmp_gym, physics
-from rmp_gym.experts import _config_of
+from rmp_gym import physics
+from rmp_gym.experts import _config_of, observation_batch
 
 __all__ = ["LQRPolicy", "controllable_basis", "default_weights"]
 
@@ -290,19 +290,7 @@ class LQRPolicy:
         """Actions for one observation ``(32,)`` or a batch ``(N, 32)``; ``state`` is
         passed through (the law is memoryless). Each row's action depends on that row
         alone, bit for bit."""
-        obs = np.asarray(observation)
-        if obs.dtype.kind != "f":
-            raise ValueError(f"observation: expected a floating-point array, got {obs.dtype}")
-        if obs.ndim not in (1, 2) or obs.shape[-1] != _rmp_gym.OBS_DIM:
-            raise ValueError(
-                f"observation: expected shape ({_rmp_gym.OBS_DIM},) or "
-                f"(N, {_rmp_gym.OBS_DIM}), got {obs.shape}"
-            )
-        single = obs.ndim == 1
-        with np.errstate(over="ignore"):
-            batch = np.asarray(obs.reshape(1, -1) if single else obs, dtype=np.float32)
-        if not np.all(np.isfinite(batch)):
-            raise ValueError("observation: contains a non-finite value (as float32)")
+        batch, single = observation_batch(observation)
         dx = self.deviation(batch)
         # Summed coordinate by coordinate, elementwise (not a BLAS product, whose blocking
         # may depend on N): a batch gives each row the bits that row gives alone.
