@@ -23,27 +23,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+# One subprocess runner for both reliability files (a hang fails the test at its bound).
+from test_reliability import assert_clean_exit, run_python
+
 import rmp_gym
 from rmp_gym import Theorem1Policy, _rmp_gym, physics, policies
 from rmp_gym.artifacts import MAX_ENTRY_BYTES, load_normalization, load_policy
 from rmp_gym.envs.base import spaces_for
 from rmp_gym.sb3 import RMPVecEnv
-
-
-def run_python(code: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
-    """Run ``code`` in a fresh interpreter; a hang fails the test at ``timeout``."""
-    return subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-
-
-def assert_clean_exit(p: subprocess.CompletedProcess[str]) -> None:
-    assert p.returncode == 0, f"rc {p.returncode}\nstdout: {p.stdout}\nstderr: {p.stderr}"
-    assert "internal error" not in p.stderr and "panicked" not in p.stderr, p.stderr
-
 
 # -- defect 1: threads and fork ------------------------------------------------------------
 
