@@ -15,7 +15,9 @@ per-repeat ratios. Evaluations are not part of it.
 evaluation at or above the target) and records each run's time to the target: training
 time alone (evaluations excluded) and wall-clock time since the start (included).
 
-Both write JSON into ``results/`` (``ppo_recipes_fps.json``, ``ppo_time_to_95.json``),
+Both write JSON into ``results/data/`` (``ppo_recipes_fps.json``, ``ppo_time_to_95.json``;
+``time-to --out`` another file, as the earlier recipes' ``ppo_time_to_95_v1.json`` and
+``_v2_256envs.json`` were kept),
 and ``results/ppo_recipes.md`` is rebuilt from whichever JSON exists, so that ``report``
 reproduces the tables without training.
 """
@@ -37,8 +39,10 @@ RECIPES = {
     "ppo_fast.yml": ROOT / "training" / "configs" / "ppo_fast.yml",
 }
 RESULTS = ROOT / "results"
-FPS_JSON = RESULTS / "ppo_recipes_fps.json"
-TIME_JSON = RESULTS / "ppo_time_to_95.json"
+#: The measurements ``report`` rebuilds ``results/ppo_recipes.md`` from: its inputs, kept
+#: apart from the outputs in ``results/data/``.
+FPS_JSON = RESULTS / "data" / "ppo_recipes_fps.json"
+TIME_JSON = RESULTS / "data" / "ppo_time_to_95.json"
 
 
 def load_avg() -> str:
@@ -148,7 +152,9 @@ def time_to(args: argparse.Namespace) -> dict[str, Any]:
         "runs": runs,
         "command": "python -m benchmarks.ppo_recipes time-to " + " ".join(args.argv),
     }
-    TIME_JSON.write_text(json.dumps(out, indent=1))
+    out_path = Path(args.out)
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(json.dumps(out, indent=1))
     return out
 
 
@@ -237,6 +243,11 @@ def main(argv: list[str] | None = None) -> None:
     t.add_argument("--target", type=float, default=0.95)
     t.add_argument("--timesteps", type=int, default=None, help="cap per run")
     t.add_argument("--run-root", default="runs/time_to")
+    t.add_argument(
+        "--out",
+        default=str(TIME_JSON),
+        help="the JSON to write (the report reads the default one)",
+    )
     f.add_argument("--torch-threads", type=int, nargs="+", default=[1, 2])
     t.add_argument("--torch-threads", type=int, default=1)
     for q in (f, t):
@@ -244,7 +255,7 @@ def main(argv: list[str] | None = None) -> None:
     sub.add_parser("report", help="rebuild results/ppo_recipes.md from the JSON")
     args = p.parse_args(argv)
     args.argv = argv[1:]
-    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "data").mkdir(parents=True, exist_ok=True)
     if args.what == "fps":
         fps(args)
     elif args.what == "time-to":

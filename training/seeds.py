@@ -8,7 +8,7 @@
 ``evaluate`` runs every trained seed of every learned method (run directories
 ``<runs>/<method>_seed<k>`` written by ``training.train``) and the three Theorem 1 variants on
 the benchmark's conditions, on the benchmark's seeded episodes (``training.benchmark``), and
-keeps the per-seed scores in ``results/seeds/scores.json``: the success rate and the mean
+keeps the per-seed scores in ``results/data/seeds/scores.json``: the success rate and the mean
 return per 1000 steps of each (method, seed, condition). A controller has no training seed:
 its "runs" are ``--blocks`` disjoint blocks of the same episodes, so that its spread is the
 spread over episode samples. ``--keep`` keeps the learned methods of the existing
@@ -46,7 +46,9 @@ import yaml
 from training.common import ROOT as TRAINING
 
 RESULTS = TRAINING.parent / "results" / "seeds"
-SCORES = RESULTS / "scores.json"
+#: The per-seed scores: an input of ``report`` (written by ``evaluate``), kept apart from
+#: the outputs in ``results/data/``.
+SCORES = TRAINING.parent / "results" / "data" / "seeds" / "scores.json"
 BASELINE = "theorem1_tuned"
 #: The controllers each learned method's probability of improvement is reported over:
 #: tuned Theorem 1 (issue 9's baseline) and the robust gains, the best variant under noise.
@@ -206,7 +208,7 @@ def _report(reps: int) -> str:
     lines = [
         "# Statistics over seeds",
         "",
-        f"From `results/seeds/scores.json` (`{scores['command']}`{kept}; {scores['episodes']} "
+        f"From `results/data/seeds/scores.json` (`{scores['command']}`{kept}; {scores['episodes']} "
         "seeded episodes per condition, the benchmark's). Runs: a learned method's training "
         "seeds; a controller's disjoint blocks of the same episodes. IQM over runs × conditions "
         f"with stratified bootstrap 95 % intervals ({reps} resamples), as rliable computes them.",
@@ -335,7 +337,7 @@ def main(argv: list[str] | None = None) -> None:
     e.add_argument(
         "--keep",
         action="store_true",
-        help="keep the learned methods of results/seeds/scores.json that --runs does not hold",
+        help="keep the learned methods of results/data/seeds/scores.json that --runs does not hold",
     )
     r = sub.add_parser("report")
     r.add_argument("--reps", type=int, default=2000)
