@@ -17,14 +17,23 @@ theme:
 nav:
   - Home: index.md
   - Install: install.md
+  - Using it: usage.md
   - Environments: []  # filled by docs/hooks.py, one page per registered env id
+  - Tasks: tasks.md
   - Physics: physics.md
+  - Results:
+      - Learned vs Lyapunov: benchmark.md
+      - Training: training.md
+      - Throughput: performance.md
+      - Humanoid: humanoid.md
+  - Result files: []  # filled by docs/hooks.py: results/README.md, then each results/ table
   - Examples: examples.md
   - Errata: errata.md
   - Reliability: reliability.md
   - Python API: []  # filled by docs/hooks.py: api.md, then one page per public module
   - Rust API: rust.md
   - Architecture: architecture.md  # ARCHITECTURE.md, brought in by docs/hooks.py
+  - Development: development.md
   - Citing: citing.md
 hooks:
   - docs/hooks.py

@@ -172,3 +172,21 @@ def test_stub_is_linked_from_the_rust_page(site: Path) -> None:
     stub = site / "rustdoc" / "rmp_core" / "index.html"
     assert "cargo doc --no-deps -p rmp_core" in stub.read_text()
     assert 'href="../rustdoc/rmp_core/"' in (site / "rust" / "index.html").read_text()
+
+
+def test_results_pages_show_the_files_of_results(site: Path) -> None:
+    """The results pages link and show ``results/`` as on GitHub (``../results/x`` from
+    ``docs/``): every image they show is in the site, and ``results/README.md`` and each
+    table of ``results/`` are pages of the site."""
+    for page in ("benchmark", "training", "performance", "humanoid", "tasks"):
+        html = (site / page / "index.html").read_text()
+        images = re.findall(r'<img[^>]*src="([^"]+)"', html)
+        assert images or page in ("training", "tasks"), page
+        for src in images:
+            assert (site / page / src).resolve().is_file(), (page, src)
+    tables = sorted(p.relative_to(ROOT / "results") for p in (ROOT / "results").rglob("*.md"))
+    for table in tables:
+        built = site / "results" / table.with_suffix("") / "index.html"
+        if table.name == "README.md":
+            built = site / "results" / table.parent / "index.html"
+        assert built.is_file(), table

@@ -245,7 +245,7 @@ def test_theorem1_swings_up_from_hanging() -> None:
 
 def test_saturated_ankle_cannot_lift_it() -> None:
     # Below m g ρ_e = 9.6 N·m the ankle cannot hold the leg level: saturated, Theorem 1
-    # loses its almost-global basin (the preset's 15 N·m never saturates; README).
+    # loses its almost-global basin (the preset's 15 N·m never saturates; docs/tasks.md).
     tilt0, success = _theorem1_episodes(
         200, HELDOUT + 200_000, action={"tau_l": [7.5, 7.5, 7.5]}, start={"tilt_sampling": "angle"}
     )

@@ -18,7 +18,7 @@ DEFAULT_CONFIG = ROOT / "configs" / "ppo.yml"
 SHIPPED_MODEL = POLICY_DIR / "ppo_rmpbalance.zip"
 SHIPPED_VECNORM = POLICY_DIR / "ppo_rmpbalance_vecnormalize.npz"
 SHIPPED_VECNORM_PICKLE = SHIPPED_VECNORM.with_suffix(".pkl")  # SB3's own, to resume training
-# RMPSwingUp-v0's PPO policy (python -m training.train --env RMPSwingUp-v0; README).
+# RMPSwingUp-v0's PPO policy (python -m training.train --env RMPSwingUp-v0; docs/training.md).
 SHIPPED_SWINGUP_MODEL = POLICY_DIR / "ppo_rmpswingup.zip"
 SHIPPED_SWINGUP_VECNORM = POLICY_DIR / "ppo_rmpswingup_vecnormalize.npz"
 

@@ -33,7 +33,7 @@ pub struct ActionLimits {
 impl Default for ActionLimits {
     /// `f_L ∈ [0, 55] N` (midpoint 27.5 N ≈ m g = 27.49 N), `|τ_L,i| ≤ 15 N·m`,
     /// `|u_s,i| ≤ 2 N`: Theorem 1 with the paper's gains never saturated on 1000 seeded
-    /// default starts (`examples/expert_rollout`; README, "RMPBalance-v0").
+    /// default starts (`examples/expert_rollout`; docs/tasks.md, "RMPBalance-v0").
     fn default() -> Self {
         Self { f_l: [0.0, 55.0], tau_l: Vector3::repeat(15.0), u_s: Vector3::repeat(2.0) }
     }
@@ -133,7 +133,7 @@ pub struct Pushes {
     pub impulse: [f64; 2],
 }
 
-/// Weights of the reward terms (README, "RMPBalance-v0"); they must sum to at most 1 so that
+/// Weights of the reward terms (docs/tasks.md, "RMPBalance-v0"); they must sum to at most 1 so that
 /// the reward lies in `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -324,7 +324,7 @@ impl EnvConfig {
     }
 
     /// `RMPSwingUp-v0`, the almost-global task: the default task (`RMPBalance-v0`) with
-    /// these changes, each chosen by measurement (README, "RMPSwingUp-v0";
+    /// these changes, each chosen by measurement (docs/tasks.md, "RMPSwingUp-v0";
     /// `python -m training.swingup`):
     ///
     /// * no ground plane, so no fall (`terminate_on_fall = false`): the paper's 3D

@@ -73,7 +73,7 @@ directly). ``info["is_success"]``: RMPBalance-v0's criterion (tilt ≤ 2°,
 
 ## Why these defaults
 
-Measured with ``python -m training.swingup`` (README, "RMPSwingUp-v0"): Theorem 1
+Measured with ``python -m training.swingup`` (docs/tasks.md, "RMPSwingUp-v0"): Theorem 1
 balances 100 % of 4500 held-out starts (Wilson 95 % [99.9, 100]), 1459 of 9000 basin
 starts past 150° included, and never saturates.
 
