@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode
 
 import rmp_gym
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv, Theorem1Policy
-from rmp_gym.envs.base import EpisodeDurationWarning
+from rmp_gym.envs.common import EpisodeDurationWarning
 
 ENV_ID = "RMPBalance-v0"
 MODELS = ("full", "fixed_masses", "two_dof_ankle")

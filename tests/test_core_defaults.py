@@ -16,7 +16,7 @@ import pytest
 import rmp_gym
 import rmp_gym.config
 from rmp_gym import physics
-from rmp_gym.envs.base import CONFIG_FIELDS
+from rmp_gym.envs.common import CONFIG_FIELDS
 from rmp_gym.sb3 import RMPVecEnv
 
 

@@ -6,6 +6,7 @@ the fixed proof masses' free actions, and the expert refusing normalised observa
 from __future__ import annotations
 
 import copy
+import pickle
 import re
 import warnings
 from typing import Any
@@ -18,7 +19,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor, VecNormali
 
 import rmp_gym
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv, Theorem1Policy
-from rmp_gym.envs.base import EpisodeDurationWarning
+from rmp_gym.envs.common import EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 ENV_ID = "RMPBalance-v0"
@@ -100,6 +101,32 @@ def test_gymnasium_make_time_limit_is_obeyed_beyond_the_default() -> None:
     """Under ``gymnasium.make`` the TimeLimit truncates, also past the default 1000."""
     assert _rollout_length(gym.make(ENV_ID, max_episode_steps=1200), seed=1, limit=1201) == 1200
     assert _rollout_length(gym.make(ENV_ID), seed=1, limit=1001) == 1000
+
+
+def test_assigning_spec_changes_nothing_until_the_next_reset() -> None:
+    """``gymnasium.make`` sets ``spec``; setting it is no reconfiguration of the core. From
+    the next reset the outer TimeLimit owns truncation, and without ``spec`` (an env made
+    directly, or its spec taken away) the env truncates itself again."""
+    env = RMPBalanceEnv(max_episode_steps=30)
+    env.reset(seed=1)
+    before = env._core.snapshot()
+    env.spec = gym.spec(ENV_ID)
+    assert env._core.snapshot() == before
+    assert _rollout_length(env, seed=1, limit=40) == 41  # not truncated: a TimeLimit would
+    env.spec = None
+    assert _rollout_length(env, seed=1, limit=40) == 30
+
+
+@pytest.mark.parametrize("reset_first", [False, True])
+def test_a_made_env_pickles_before_and_after_its_first_reset(reset_first: bool) -> None:
+    """The core learns who truncates at a reset: a pickle taken before it and one taken
+    after both restore, and both leave truncation to the TimeLimit."""
+    env = gym.make(ENV_ID, max_episode_steps=1200).unwrapped
+    if reset_first:
+        env.reset(seed=3)
+    restored = pickle.loads(pickle.dumps(env))
+    assert restored.config == env.config
+    assert _rollout_length(gym.wrappers.TimeLimit(restored, 1200), seed=1, limit=1201) == 1200
 
 
 # -- 3: the expert on Gymnasium's vector envs ---------------------------------------------

@@ -13,7 +13,7 @@ import gymnasium as gym
 import pytest
 
 import rmp_gym
-from rmp_gym.envs.base import CONFIG_FIELDS, EpisodeDurationWarning
+from rmp_gym.envs.common import CONFIG_FIELDS, EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 MAKERS: dict[str, Callable[..., Any]] = {

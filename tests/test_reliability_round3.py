@@ -29,7 +29,7 @@ from test_reliability import assert_clean_exit, run_python
 import rmp_gym
 from rmp_gym import Theorem1Policy, _rmp_gym, physics, policies
 from rmp_gym.artifacts import MAX_ENTRY_BYTES, load_normalization, load_policy
-from rmp_gym.envs.base import spaces_for
+from rmp_gym.envs.common import spaces_for
 from rmp_gym.sb3 import RMPVecEnv
 
 # -- defect 1: threads and fork ------------------------------------------------------------
@@ -307,7 +307,7 @@ _LIMITED = """
     import resource, sys
     import torch, stable_baselines3  # loaded before the limit
     from rmp_gym.artifacts import load_policy
-    from rmp_gym.envs.base import spaces_for
+    from rmp_gym.envs.common import spaces_for
     import rmp_gym
     obs, act = spaces_for(rmp_gym.make_config())
     with open("/proc/self/statm") as f:
@@ -421,7 +421,7 @@ def test_a_dt_too_short_to_advance_time_is_refused(make: Any) -> None:
 
 
 def test_the_shortest_dt_builds_an_env_with_a_finite_render_fps() -> None:
-    from rmp_gym.envs.base import EpisodeDurationWarning
+    from rmp_gym.envs.common import EpisodeDurationWarning
 
     with pytest.warns(EpisodeDurationWarning):  # 1000 steps of 1 µs: a valid, short task
         env = gym.make("RMPBalance-v0", dt=1e-6)

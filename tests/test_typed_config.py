@@ -31,7 +31,7 @@ from rmp_gym import (
     _rmp_gym,
     physics,
 )
-from rmp_gym.envs.base import EpisodeDurationWarning
+from rmp_gym.envs.common import EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 CLASSES = [Params, Gains, Targets, EnvConfig]

@@ -17,7 +17,7 @@ validated once) or dicts, wherever one is taken::
 
 from gymnasium.envs.registration import register, registry
 
-from rmp_gym import physics
+from rmp_gym import conditions, physics, policies
 from rmp_gym._rmp_gym import __version__
 from rmp_gym.config import (
     EnvConfig,
@@ -35,8 +35,6 @@ from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPS
 from rmp_gym.experts import Theorem1Policy
 from rmp_gym.lqr import LQRPolicy
 from rmp_gym.physics import actions_to_inputs
-
-from rmp_gym import conditions, policies  # isort: skip  (they use the names above)
 
 __all__ = [
     "TASKS",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from rmp_gym import default_config, preset_config
+from rmp_gym.config import default_config, preset_config
 
 
 def _halved_limits(preset: str | None = None) -> dict[str, Any]:

@@ -94,7 +94,7 @@ def _check_raw(source: Any, config: Mapping[str, Any], who: str = "Theorem 1") -
     """Refuse a source whose observations are not the env's raw ones."""
     from gymnasium.wrappers.vector import ClipAction as VectorClipAction
 
-    from rmp_gym.envs.base import spaces_for
+    from rmp_gym.envs.common import spaces_for
 
     box, act = spaces_for(config)
     sb3 = _sb3_vec_env_types()

@@ -376,7 +376,7 @@ def load(name: str, *, expert: ExpertSide = "policy") -> ShippedPolicy:
             'rmp_gym.policies.load needs stable-baselines3: pip install "rmp-gym[sb3]"'
         ) from e
     from rmp_gym.config import make_config
-    from rmp_gym.envs.base import spaces_for
+    from rmp_gym.envs.common import spaces_for
 
     obs_space, act_space = spaces_for(make_config(**env_kwargs_of(info)))
     model = load_policy(model_path, obs_space, act_space)

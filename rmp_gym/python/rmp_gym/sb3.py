@@ -46,8 +46,15 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import EnvConfig, dumps, make_config
-from rmp_gym.envs._core_backed import PerEnvAccess
-from rmp_gym.envs.base import (
+from rmp_gym.envs.base import PerEnvAccess
+from rmp_gym.envs.checks import (
+    check_actions,
+    check_count,
+    check_options,
+    check_seed,
+    checked_state,
+)
+from rmp_gym.envs.common import (
     INFO_KEYS,
     REASONS,
     config_keywords,
@@ -55,13 +62,6 @@ from rmp_gym.envs.base import (
     reason_strings,
     render_fps,
     spaces_for,
-)
-from rmp_gym.envs.checks import (
-    check_actions,
-    check_count,
-    check_options,
-    check_seed,
-    checked_state,
 )
 
 __all__ = ["RMPVecEnv", "StepInfos"]

@@ -21,7 +21,7 @@ from typing import Any
 
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecMonitor
 
-from rmp_gym.envs.base import NO_LIMIT
+from rmp_gym.envs.common import NO_LIMIT
 from rmp_gym.sb3 import RMPVecEnv
 
 __all__ = ["native_vec_env"]

@@ -1,212 +1,382 @@
-"""The helpers every front end over a core ``BatchEnv`` shares: the spaces of a
-configuration, the termination reasons and info keys, frame options and rates, seeds.
-The front ends' common base classes are in :mod:`rmp_gym.envs._core_backed`."""
+"""The base classes of every front end over a core ``BatchEnv`` (the envs and
+:mod:`rmp_gym.sb3` build on them; their helpers are in :mod:`rmp_gym.envs.common`):
+``CoreBacked``, the reported configuration (read-only) and its runtime
+changes (``set_config``), frames, pickling, and, for the batches, the per-env attribute
+contract of Gymnasium's ``call``/``get_attr``/``set_attr`` and SB3's
+``env_method``/``get_attr``/``set_attr`` (``PerEnvAccess``)."""
 
 from __future__ import annotations
 
-import secrets
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from typing import TYPE_CHECKING, Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import EnvConfig
+from rmp_gym.config import EnvConfig, freeze
+from rmp_gym.envs.common import (
+    RESET_ONLY_FIELDS,
+    changed_fields,
+    make_renderer,
+    render_fps,
+    spaces_for,
+)
 
 if TYPE_CHECKING:
     from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
 
-REASONS = _rmp_gym.BatchEnv.reason_names()
-INFO_KEYS: tuple[str, ...] = _rmp_gym.INFO_KEYS
-"""The core's info keys (``reward_terms``, a dict, follows them)."""
-NO_LIMIT = 2**32 - 1
-"""The core's ``max_episode_steps`` when an outer ``TimeLimit`` owns truncation."""
-RESET_ONLY_FIELDS = frozenset({"start", "randomization"})
-"""Configuration sections read only when an episode starts."""
-_REASON_ARRAY = np.asarray(REASONS, dtype=object)
+__all__ = ["PER_ENV_ATTRIBUTES", "PER_ENV_METHODS", "CoreBacked", "PerEnvAccess"]
 
 
-def reason_strings(codes: NDArray[np.uint8]) -> NDArray[np.object_]:
-    """Termination codes as their names (``""`` while running)."""
-    return _REASON_ARRAY[codes]
+class CoreBacked:
+    """A front end over one core ``BatchEnv``.
+
+    ``config`` is the task's complete configuration, read-only (``env_config`` the same,
+    typed); ``set_config`` changes it from the next reset (see :meth:`set_config`)."""
+
+    render_mode: str | None
+    metadata: dict[str, Any]
+    _core: _rmp_gym.BatchEnv
+    _env_config: EnvConfig
+    _config: dict[str, Any]
+    _frozen: dict[str, Any]
+    _pending: EnvConfig | None = None
+    _renderer: RMPRenderer | RMPMultiViewRenderer | None = None
+
+    # -- configuration ----------------------------------------------------------------
+
+    def _init_config(self, config: EnvConfig | Mapping[str, Any]) -> None:
+        """The configuration, read once: the typed object the core gets, and its dict."""
+        self._env_config = config if isinstance(config, EnvConfig) else EnvConfig(config)
+        self._config = self._env_config.to_dict()
+        self._frozen = freeze(self._config)
+        self._pending = None
+        # One frame per control step, whichever dt the task runs now.
+        self.metadata = {
+            **getattr(self, "metadata", {}),
+            "render_fps": render_fps(self._config["dt"]),
+        }
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """The complete configuration of the task (every ``EnvConfig`` field), read-only:
+        ``RMPVecEnv(**config)`` or ``RMPBalanceEnv(**config)`` builds the same task.
+        ``copy.deepcopy(config)`` gives an editable copy; :meth:`set_config` changes it."""
+        return self._frozen
+
+    @property
+    def env_config(self) -> EnvConfig:
+        """The configuration of the task as an :class:`rmp_gym.EnvConfig` (immutable;
+        equal to ``EnvConfig(config)``): ``RMPBalanceEnv(config=env.env_config)``
+        builds the same task."""
+        return self._env_config
+
+    @property
+    def pending_config(self) -> dict[str, Any] | None:
+        """The configuration ``set_config`` asked for that waits for the next reset of
+        every env (``None`` when none waits)."""
+        return None if self._pending is None else freeze(self._pending.to_dict())
+
+    def _core_config(self, config: EnvConfig) -> EnvConfig:
+        """The configuration the core runs for ``config`` (the same, unless overridden)."""
+        return config
+
+    def _observation_box(self) -> spaces.Box:
+        raise NotImplementedError
+
+    def _check_config_change(self, new: EnvConfig) -> None:
+        """Refuse what an env cannot change once made: its observation space (wrappers
+        and policies were built for it)."""
+        obs, _ = spaces_for(new)
+        if obs != self._observation_box():
+            fields = changed_fields(self._config, new.to_dict())
+            raise ValueError(
+                f"set_config: {', '.join(fields)} would change the observation space; "
+                "make a new env for that task"
+            )
+
+    def set_config(
+        self, config: EnvConfig | Mapping[str, Any] | None = None, **overrides: Any
+    ) -> None:
+        """Change the task from the next reset, for curricula: ``config`` (a dict, or a
+        whole ``EnvConfig``) and keyword overrides are merged into the current (or
+        already pending) configuration as at construction, and validated at once
+        (``ValueError``/``TypeError`` naming the field, nothing changed). Changing the
+        observation space is refused.
+
+        A change of ``start`` and ``randomization`` alone (which only shape new
+        episodes) applies at every env's next reset, autoresets included. Any other
+        change waits for the next ``reset()`` that resets every env, so that no episode
+        under way changes its dynamics or reward; ``pending_config`` shows it meanwhile.
+        Reachable as ``call("set_config", ...)`` (Gymnasium's vector envs) and
+        ``env_method("set_config", ...)`` (SB3).
+
+        Example::
+
+            env.set_config(start={"max_tilt_deg": 20.0})  # applies at the next reset
+            env.unwrapped.config["start"]["max_tilt_deg"]  # 20.0
+        """
+        base = self._pending if self._pending is not None else self._env_config
+        new = base.replace(config, **overrides)
+        self._check_config_change(new)
+        fields = changed_fields(self._config, new.to_dict())
+        if not fields:
+            self._pending = None
+        elif {f.split(".")[0] for f in fields} <= RESET_ONLY_FIELDS:
+            self._core.set_config(self._core_config(new))
+            self._init_config(new)
+        else:
+            self._pending = new
+
+    def _config_for_reset(self) -> EnvConfig:
+        """The configuration the next full reset will run (the pending one, if any)."""
+        return self._pending if self._pending is not None else self._env_config
+
+    def _apply_pending(self) -> None:
+        """At a reset of every env: the pending configuration takes effect."""
+        if self._pending is not None:
+            self._core.set_config(self._core_config(self._pending))
+            self._init_config(self._pending)
+
+    # -- threads, kernel, states ------------------------------------------------------
+
+    @property
+    def threads(self) -> int:
+        """Worker threads of the batch step (results do not depend on it)."""
+        return self._core.threads
+
+    @threads.setter
+    def threads(self, n: int) -> None:
+        from rmp_gym.envs.checks import check_count
+
+        self._core.threads = check_count(n, "threads")
+
+    @property
+    def kernel(self) -> str:
+        """The kernel of the batch step: ``"scalar"``, ``"lanes"`` or ``"lanes_avx2"``
+        (results do not depend on it; the default is the fastest this CPU runs, see
+        ``rmp_gym._rmp_gym.BatchEnv.supported_kernels()``)."""
+        return self._core.kernel
+
+    @kernel.setter
+    def kernel(self, name: str) -> None:
+        self._core.kernel = name
+
+    def states(self) -> NDArray[np.float64]:
+        """Current states, ``num_envs × 32`` (see :mod:`rmp_gym.physics`)."""
+        return self._core.states()
+
+    def _state_of(self, index: int) -> NDArray[np.float64]:
+        """The current state of env ``index`` alone (the core copies no other)."""
+        return self._core.state(index)
+
+    # -- frames and pickling ----------------------------------------------------------
+
+    _render_options: dict[str, Any] | None = None
+
+    def configure_renderer(self, **options: Any) -> None:
+        """Frame options for ``render()``: ``width``, ``height`` (pixels), ``camera`` (a
+        name of :data:`rmp_gym.render.CAMERAS`) or ``azimuth_deg``, ``elevation_deg``,
+        ``distance``, ``show_tilt_bar``, ``overlay`` (write the episode's time, the tilt
+        and Theorem 1's V on the frame), or ``views=("front", "side")`` for several views
+        side by side (:class:`rmp_gym.render.RMPMultiViewRenderer`; with ``width``,
+        ``height`` and ``overlay`` only). Checked at once (``ValueError``/``TypeError``
+        naming the option); ``call("configure_renderer", ...)`` on vector envs. The
+        constructors' ``render_options={...}`` keyword passes the same options."""
+        self._renderer = make_renderer(options)
+        self._render_options = dict(options)
+
+    def _init_render_options(self, options: Any) -> None:
+        """The constructors' ``render_options`` keyword (``None``: the defaults)."""
+        if options is None:
+            self._render_options, self._renderer = None, None
+            return
+        if not isinstance(options, Mapping):
+            raise TypeError(f"render_options: expected a dict, got {type(options).__name__}")
+        try:
+            self.configure_renderer(**dict(options))
+        except (TypeError, ValueError) as e:
+            raise type(e)(f"render_options.{e}") from None
+
+    def _frame(self, index: int) -> NDArray[np.uint8]:
+        if self._renderer is None:
+            self.configure_renderer(**(self._render_options or {}))
+        renderer = self._renderer
+        assert renderer is not None
+        x = self._state_of(index)
+        if not renderer.overlay:
+            return renderer.render(x)
+        t = float(self._core.episode_steps()[index]) * self._config["dt"]
+        with np.errstate(all="ignore"):
+            try:
+                cfg = self._env_config
+                v = _rmp_gym.lyapunov(x, self._core.episode_params(index), cfg.gains, cfg.targets)
+            except ValueError:  # a diverged state
+                v = float("nan")
+        return renderer.render(x, time_s=t, lyapunov=v)
+
+    def _render_env(self, index: int) -> NDArray[np.uint8] | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without render_mode; use render_mode='rgb_array'")
+            return None
+        return self._frame(index)
+
+    def __getstate__(self) -> dict[str, Any]:
+        d = self.__dict__.copy()
+        d["_core"] = self._core.snapshot()
+        d["_renderer"] = None
+        d.pop("_frozen", None)
+        return d
+
+    def __setstate__(self, d: dict[str, Any]) -> None:
+        d["_core"] = _rmp_gym.BatchEnv.from_snapshot(d["_core"])
+        if not isinstance(d.get("_env_config"), EnvConfig):
+            raise ValueError("pickle: _env_config is not an EnvConfig")
+        if not isinstance(d.get("_pending"), EnvConfig | None):
+            raise ValueError("pickle: _pending is neither None nor an EnvConfig")
+        self.__dict__.update(d)
+        self._check_restored()
+        # One source of truth: what the front end reports is rebuilt from the typed
+        # configuration that the core was just checked to run.
+        self._init_config(self._env_config)
+        self._pending = d.get("_pending")
+
+    def _check_restored(self) -> None:
+        """The Python half of a pickle agrees with its core half: the core runs the
+        configuration the front end reports, for as many envs, and the spaces are the
+        ones that configuration makes (``ValueError`` naming what differs)."""
+        want = self._core_config(self._env_config).to_dict()
+        got = self._core.config.to_dict()
+        if want != got:
+            fields = changed_fields(want, got)
+            raise ValueError(
+                f"pickle: the front end's configuration differs from its core's in "
+                f"{', '.join(fields)}"
+            )
+        n = getattr(self, "num_envs", 1)
+        if n != self._core.num_envs:
+            raise ValueError(f"pickle: num_envs = {n!r} but the core has {self._core.num_envs}")
+        obs, act = spaces_for(self._env_config)
+        if self._observation_box() != obs:
+            raise ValueError("pickle: the observation space is not the configuration's")
+        for name in ("action_space", "single_action_space"):
+            space = getattr(self, name, None)
+            if name == "action_space" and hasattr(self, "single_action_space"):
+                continue  # the batched space, checked below
+            if space is not None and space != act:
+                raise ValueError(f"pickle: {name} is not the configuration's")
+        if hasattr(self, "single_observation_space"):
+            from gymnasium.vector.utils import batch_space
+
+            for name, single in (("observation_space", obs), ("action_space", act)):
+                if getattr(self, name) != batch_space(single, n):
+                    raise ValueError(f"pickle: {name} is not the configuration's, batched")
 
 
-def spaces_for(config: EnvConfig | Mapping[str, Any]) -> tuple[spaces.Box, spaces.Box]:
-    """Observation and action spaces of a configuration."""
-    lo, hi = _rmp_gym.observation_bounds(config)
-    obs = spaces.Box(lo, hi, dtype=np.float32)
-    act = spaces.Box(-1.0, 1.0, (_rmp_gym.ACT_DIM,), dtype=np.float32)
-    return obs, act
+# -- the per-env contract of a batch ------------------------------------------------------
 
-
-def render_fps(dt: float) -> int | float:
-    """One frame per control step: ``1 / dt`` frames per second (as Gymnasium's MuJoCo
-    envs derive it), an ``int`` when whole (50 for the default ``dt = 0.02``)."""
-    fps = 1.0 / dt
-    whole = round(fps)
-    return int(whole) if whole >= 1 and abs(fps - whole) <= 1e-9 * fps else fps
-
-
-RENDER_OPTIONS = frozenset(
-    {"width", "height", "camera", "azimuth_deg", "elevation_deg", "distance"}
-    | {"show_tilt_bar", "overlay", "views", "track_half_length", "fit_radius"}
-)
-"""The options of ``configure_renderer`` and the constructors' ``render_options``."""
-_MULTI_VIEW_OPTIONS = frozenset({"width", "height", "views", "overlay"})
-
-
-def make_renderer(options: Mapping[str, Any]) -> RMPRenderer | RMPMultiViewRenderer:
-    """An ``RMPRenderer`` (or ``RMPMultiViewRenderer``, with ``views``) for frame options,
-    checked: ``ValueError``/``TypeError`` naming the option."""
-    from rmp_gym.render import RMPMultiViewRenderer, RMPRenderer
-
-    for key in options:
-        if key not in RENDER_OPTIONS:
-            raise ValueError(f"{key}: not a render option (one of {sorted(RENDER_OPTIONS)})")
-    if "views" in options:
-        for key in options:
-            if key not in _MULTI_VIEW_OPTIONS:
-                raise ValueError(f"{key}: not an option of several views (views=...)")
-        return RMPMultiViewRenderer(**options)
-    return RMPRenderer(**options)
-
-
-def random_seed() -> int:
-    """A fresh 63-bit seed from the OS, for envs created without one."""
-    return secrets.randbits(63)
-
-
-def changed_fields(old: Any, new: Any, path: str = "") -> list[str]:
-    """Dotted paths of the entries that differ between two configurations."""
-    if isinstance(old, Mapping) and isinstance(new, Mapping):
-        out: list[str] = []
-        for key in sorted(set(old) | set(new)):
-            sub = f"{path}.{key}" if path else str(key)
-            out += changed_fields(old.get(key), new.get(key), sub)
-        return out
-    return [] if old == new else [path]
-
-
-# -- the constructors' configuration keywords ----------------------------------------------
-
-CONFIG_FIELDS: dict[str, tuple[str, str]] = {
-    "model": ("str", '``"full"``, ``"fixed_masses"`` (``s`` held), ``"two_dof_ankle"``'),
-    "params": ("dict", "physical parameters (Section 5's); merged key by key"),
-    "targets": ("dict", "``rho_e``, ``s_e`` and the upright attitude ``e2``"),
-    "integrator": ("str", '``"rkmk4"`` (on SO(3)) or ``"rk4"``'),
-    "dt": (
-        "float",
-        "control step (s); ``metadata['render_fps'] = 1/dt``; an episode lasts "
-        "``max_episode_steps · dt``: change both (a ``dt`` alone is warned of)",
-    ),
-    "substeps": ("int", "integrator steps per control step"),
-    "max_episode_steps": (
-        "int",
-        "truncation (in control steps, so ``max_episode_steps · dt`` seconds), when the env "
-        "truncates itself",
-    ),
-    "terminate_on_fall": ("bool", "end the episode when the tilt reaches 90°"),
-    "action": ("dict", "actuator limits ``f_l`` (N), ``tau_l`` (N·m), ``u_s`` (N)"),
-    "start": ("dict", "the start distribution (tilt, spreads, rates)"),
-    "randomization": ("dict", "``mass_frac``, ``inertia_frac``, ``actuator_frac``"),
-    "pushes": ("dict", "random impulses: ``probability``, ``impulse``"),
-    "obs_noise_std": ("float", "Gaussian observation noise"),
-    "reward": ("dict", "weights and scales of the reward's terms"),
-    "success": ("dict", "the ``is_success`` thresholds"),
-    "gains": ("dict", "Theorem 1's gains (the expert's, the residual's)"),
-    "residual": ("dict", "``enabled``, ``scale``: act on top of Theorem 1"),
+PER_ENV_ATTRIBUTES: dict[str, Callable[[Any, int], Any]] = {
+    "state": lambda env, i: env._state_of(i),
 }
-"""Every ``EnvConfig`` field, in the core's order, with its type and meaning: the
-keyword-only parameters of every env constructor (a test keeps both lists equal to the
-core's fields)."""
+"""Attributes that differ between the envs of a batch: what a single ``RMPBalanceEnv``
+of a ``SyncVectorEnv``/``DummyVecEnv`` would answer for env ``i``."""
+
+PER_ENV_METHODS: dict[str, Callable[..., Any]] = {
+    "states": lambda env, i: env._state_of(i)[np.newaxis],
+    "render": lambda env, i: env._frame(i) if env.render_mode == "rgb_array" else None,
+}
+"""Methods whose answer differs between the envs of a batch (as a single env's)."""
 
 
-class EpisodeDurationWarning(UserWarning):
-    """``dt`` was changed without ``max_episode_steps``: an episode lasts
-    ``max_episode_steps · dt`` seconds, so its duration changed with it."""
-
-
-def _given(out: Mapping[str, Any], name: str) -> Any:
-    """A field a constructor was given, as a keyword or in a ``config`` dict."""
-    if out.get(name) is not None:
-        return out[name]
-    config = out.get("config")
-    return config.get(name) if isinstance(config, Mapping) else None
-
-
-def warn_episode_duration(out: Mapping[str, Any], preset: str = "balance") -> None:
-    """Warn (:class:`EpisodeDurationWarning`) when ``dt`` is set to another value than the
-    task's without ``max_episode_steps``: the episode's length in steps stays, so its
-    duration in seconds changes (at ``dt = 0.01`` the default 1000 steps are 10 s, not
-    20 s). A whole ``EnvConfig`` given as ``config`` is a complete task, not warned of."""
-    from rmp_gym.config import preset_config
-
-    if isinstance(out.get("config"), EnvConfig):
-        return
-    dt = _given(out, "dt")
-    if dt is None or _given(out, "max_episode_steps") is not None:
-        return
-    task = preset_config(preset)
-    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task["dt"]:
-        return  # the task's own, or a bad type, which the config refuses naming it
+def _same(a: Any, b: Any) -> bool:
+    if a is b:
+        return True
     try:
-        EnvConfig(dt=dt)
-    except ValueError:
-        return  # out of bounds (dt ≥ MIN_DT, ≤ MAX_DT): the config refuses it, naming it
-    steps, base = task["max_episode_steps"], task["dt"]
-    import warnings
-
-    warnings.warn(
-        f"dt: {dt} s without max_episode_steps, so an episode still lasts {steps} control "
-        f"steps: {steps * dt:g} s, not the task's {steps * base:g} s at dt = {base}. Give "
-        f"max_episode_steps too (round({steps * base:g} / dt) = {round(steps * base / dt)} "
-        "keeps the duration); under gymnasium.make, pass it to make, whose TimeLimit "
-        "truncates, and in config={'max_episode_steps': N}, so that the env's config "
-        "reports it",
-        EpisodeDurationWarning,
-        stacklevel=4,
-    )
+        return bool(np.all(a == b)) and type(a) is type(b)
+    except Exception:
+        return False
 
 
-def config_keywords(
-    given: Mapping[str, Any], unknown: Mapping[str, Any], preset: str = "balance"
-) -> dict[str, Any]:
-    """The configuration a constructor was given: ``config`` (a whole ``EnvConfig`` or
-    dict) and each ``EnvConfig`` keyword of its ``locals()`` that is not ``None``
-    (``None``: the task's default, or ``config``'s), then any ``unknown`` keyword, which
-    the ``EnvConfig`` refuses naming it. A ``dt`` without ``max_episode_steps`` is warned
-    of (:func:`warn_episode_duration`, against the task ``preset``'s defaults)."""
-    names = ("config", *CONFIG_FIELDS)
-    out = {k: given[k] for k in names if given.get(k) is not None}
-    out.update(unknown)
-    warn_episode_duration(out, preset)
-    return out
+class PerEnvAccess(CoreBacked):
+    """Attributes and methods of env ``i`` of a batch, as its vector front ends address
+    them. An attribute or method that depends on the env (``state``, ``states``,
+    ``render``) answers for env ``i``; one of the whole batch (``config``, ``threads``,
+    ``set_config``, ...) answers the same for every env, and can only be set or called
+    for every env at once (``ValueError`` naming ``indices`` otherwise); any other
+    attribute set on some envs is kept per env, as ``setattr`` on a single env would."""
 
+    num_envs: int
+    _env_attrs: list[dict[str, Any]]
 
-def keyword_table(defaults: Mapping[str, Any]) -> str:
-    """The Type/Default/Description table of the configuration keywords, with the
-    defaults of a task (a section's default: its entries, merged into by a dict)."""
-    rows = ["| Parameter | Type | Default | Description |", "|---|---|---|---|"]
-    for name, (kind, what) in CONFIG_FIELDS.items():
-        value = defaults[name]
-        shown = "the task's (see ``config``)" if isinstance(value, Mapping) else f"``{value!r}``"
-        rows.append(f"| ``{name}`` | ``{kind}`` | {shown} | {what} |")
-    return "\n".join(rows)
+    def _init_env_attrs(self, num_envs: int) -> None:
+        self._env_attrs = [{} for _ in range(num_envs)]
 
+    def _indices(self, indices: Any) -> list[int]:
+        if indices is None:
+            return list(range(self.num_envs))
+        idx = [indices] if isinstance(indices, int | np.integer) else list(indices)
+        for i in idx:
+            if isinstance(i, bool) or not isinstance(i, int | np.integer):
+                raise TypeError(f"indices: expected ints, got {i!r}")
+            if not 0 <= int(i) < self.num_envs:
+                raise ValueError(f"indices: {i} is outside [0, {self.num_envs - 1}]")
+        return [int(i) for i in idx]
 
-def with_keyword_table(doc: str | None, defaults: Mapping[str, Any]) -> str:
-    """An env's docstring with its keyword table (:func:`keyword_table`) ending the
-    Arguments section (before ``## Vectorized environment``), as Gymnasium's MuJoCo envs
-    tabulate theirs."""
-    doc = doc or ""
-    table = (
-        "Keyword-only, one per ``EnvConfig`` field (``None``, or a keyword left out: the "
-        "task's default; a dict is merged into the default section; an unknown keyword "
-        "is a ``ValueError`` naming it):\n\n" + keyword_table(defaults) + "\n\n"
-    )
-    mark = "## Vectorized environment"
-    if mark in doc:
-        return doc.replace(mark, table + mark, 1)
-    return doc.rstrip() + "\n\n" + table
+    def _attr_of(self, name: str, i: int) -> Any:
+        if name in self._env_attrs[i]:
+            return self._env_attrs[i][name]
+        if name in PER_ENV_ATTRIBUTES:
+            return PER_ENV_ATTRIBUTES[name](self, i)
+        if name in PER_ENV_METHODS:
+            return lambda *a, **k: PER_ENV_METHODS[name](self, i, *a, **k)
+        return getattr(self, name)
+
+    def _get_attrs(self, name: str, indices: Iterable[int]) -> list[Any]:
+        return [self._attr_of(name, i) for i in indices]
+
+    def _set_attrs(self, name: str, values: dict[int, Any]) -> None:
+        if name in PER_ENV_ATTRIBUTES or name in PER_ENV_METHODS:
+            raise ValueError(f"{name}: cannot be set (use reset options for start states)")
+        if all(name not in self._env_attrs[i] for i in range(self.num_envs)) and hasattr(
+            self, name
+        ):
+            vals = list(values.values())
+            if sorted(values) != list(range(self.num_envs)) or not all(
+                _same(v, vals[0]) for v in vals
+            ):
+                raise ValueError(
+                    f"indices: {name!r} belongs to the whole batch; set it to one value "
+                    "for every env (indices=None)"
+                )
+            setattr(self, name, vals[0])
+            return
+        for i, v in values.items():
+            self._env_attrs[i][name] = v
+
+    def _call(
+        self, name: str, indices: list[int], args: tuple[Any, ...], kwargs: dict[str, Any]
+    ) -> list[Any]:
+        """Call method ``name`` of envs ``indices``; a method of the whole batch is
+        called once, for all of them."""
+        if (
+            name in PER_ENV_METHODS
+            or name in PER_ENV_ATTRIBUTES
+            or any(name in self._env_attrs[i] for i in indices)
+        ):
+            out = []
+            for i in indices:
+                f = self._attr_of(name, i)
+                out.append(f(*args, **kwargs) if callable(f) else f)
+            return out
+        f = getattr(self, name)
+        if not callable(f):
+            return [f for _ in indices]
+        if indices != list(range(self.num_envs)):
+            raise ValueError(
+                f"indices: {name}() acts on the whole batch; call it for every env (indices=None)"
+            )
+        result = f(*args, **kwargs)
+        return [result for _ in indices]

@@ -139,15 +139,22 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.envs.registration import EnvSpec
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
 from rmp_gym.config import EnvConfig, default_config, env_config
-from rmp_gym.envs._core_backed import CoreBacked, PerEnvAccess
-from rmp_gym.envs.base import (
+from rmp_gym.envs.base import CoreBacked, PerEnvAccess
+from rmp_gym.envs.checks import (
+    check_actions,
+    check_count,
+    check_options,
+    check_seed,
+    checked_state,
+    checked_state_batch,
+)
+from rmp_gym.envs.common import (
     INFO_KEYS,
     NO_LIMIT,
     REASONS,
@@ -157,14 +164,6 @@ from rmp_gym.envs.base import (
     render_fps,
     spaces_for,
     with_keyword_table,
-)
-from rmp_gym.envs.checks import (
-    check_actions,
-    check_count,
-    check_options,
-    check_seed,
-    checked_state,
-    checked_state_batch,
 )
 
 __all__ = ["RMPBalanceEnv", "RMPBalanceVectorEnv", "autoreset_mode_of", "vector_infos"]
@@ -225,7 +224,7 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
-        self._time_limit_outside = False
+        self._core_truncation_off = False
         self._init_config(env_config(**config))
         self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}
         self.observation_space, self.action_space = spaces_for(self._env_config)  # type: ignore[assignment]
@@ -236,23 +235,27 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
     # Made directly, the env truncates after `config["max_episode_steps"]` steps itself.
     # `gymnasium.make` always wraps it in a TimeLimit (the registered 1000 steps, or its
     # own `max_episode_steps=N`, or none for -1) and sets `spec` right after building it:
-    # from then on the TimeLimit alone truncates, so that `make`'s argument is obeyed.
+    # from the next reset on, the TimeLimit alone truncates, so that `make`'s argument is
+    # obeyed. The core learns it where it learns every configuration change, at a reset.
 
     @property
-    def spec(self) -> EnvSpec | None:
-        return self.__dict__.get("_spec")
-
-    @spec.setter
-    def spec(self, value: EnvSpec | None) -> None:
-        self.__dict__["_spec"] = value
-        if value is not None and not self._time_limit_outside:
-            self._time_limit_outside = True
-            self._core.set_config(self._core_config(self._env_config))
+    def _time_limit_outside(self) -> bool:
+        """Whether an outer ``TimeLimit`` truncates: the env was made by ``gymnasium.make``."""
+        return self.spec is not None
 
     def _core_config(self, config: EnvConfig) -> EnvConfig:
-        if self._time_limit_outside:
+        # What the core runs: the reported configuration, without its own truncation
+        # while an outer TimeLimit truncates.
+        if self._core_truncation_off:
             return config.replace(max_episode_steps=NO_LIMIT)
         return config
+
+    def _apply_pending(self) -> None:
+        if self._core_truncation_off != self._time_limit_outside:
+            self._core_truncation_off = self._time_limit_outside
+            if self._pending is None:
+                self._pending = self._env_config  # the same task, truncated by the other side
+        super()._apply_pending()
 
     def _observation_box(self) -> Any:
         return self.observation_space

@@ -125,7 +125,7 @@ from typing import Any
 from gymnasium.vector import AutoresetMode
 
 from rmp_gym.config import EnvConfig, preset_config
-from rmp_gym.envs.base import config_keywords, with_keyword_table
+from rmp_gym.envs.common import config_keywords, with_keyword_table
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
 
 __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
