@@ -388,7 +388,7 @@ def _artefacts(c: dict[str, Any]) -> str:
     from pathlib import Path
 
     from rmp_gym import artifacts, policies
-    from rmp_gym.envs.base import spaces_for
+    from rmp_gym.envs.common import spaces_for
 
     name = "ppo_fast"
     tmp = Path(tempfile.mkdtemp())
