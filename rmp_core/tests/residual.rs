@@ -101,8 +101,9 @@ fn residual_scale_is_bounded() {
         let err = config.validate().unwrap_err().to_string();
         assert!(err.contains("residual.scale"), "{bad}: {err}");
     }
-    let json = r#"{"residual": {"enabled": true}}"#;
-    let c = EnvConfig::from_json(json).unwrap();
+    // Missing fields take their defaults; a misspelt one is refused.
+    let c: EnvConfig = rmp_core::error::from_json("", r#"{"residual": {"enabled": true}}"#).unwrap();
+    c.validate().unwrap();
     assert!(c.residual.enabled && c.residual.scale == 1.0);
-    assert!(EnvConfig::from_json(r#"{"residual": {"enable": true}}"#).is_err());
+    assert!(rmp_core::error::from_json::<EnvConfig>("", r#"{"residual": {"enable": true}}"#).is_err());
 }

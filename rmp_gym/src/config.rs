@@ -84,7 +84,7 @@ fn shown(root: &str) -> &str {
 /// dict (a section) takes a mapping, merged in turn; any other key is replaced. A layer
 /// that is not a mapping is a `TypeError` naming `path`.
 fn merge_into(base: &Bound<'_, PyDict>, layer: &Bound<'_, PyAny>, path: &str) -> PyResult<()> {
-    let Some(items) = mapping_items(layer)? else {
+    let Some(items) = mapping_items(layer, typed_to_dict)? else {
         return Err(PyTypeError::new_err(format!(
             "{}: expected a dict, got {}",
             shown(path),
@@ -118,8 +118,10 @@ pub fn build<T: Section>(
         (None, None, None) => return Ok(T::default()),
         (Some(b), None, None) => return Ok(b.clone()),
         // Into the defaults, a flat dict is read as it is (missing fields: defaults).
-        (None, Some(v), None) if T::FLAT && v.is_exact_instance_of::<PyDict>() => from_py(T::ROOT, v)?,
-        (None, None, Some(c)) if T::FLAT => from_py(T::ROOT, c.as_any())?,
+        (None, Some(v), None) if T::FLAT && v.is_exact_instance_of::<PyDict>() => {
+            from_py(T::ROOT, v, typed_to_dict)?
+        }
+        (None, None, Some(c)) if T::FLAT => from_py(T::ROOT, c.as_any(), typed_to_dict)?,
         _ => {
             let d = match (T::FLAT, base) {
                 (true, None) => PyDict::new(py),
@@ -131,7 +133,7 @@ pub fn build<T: Section>(
             if let Some(c) = changes {
                 merge_into(&d, c.as_any(), T::ROOT)?;
             }
-            from_py(T::ROOT, d.as_any())?
+            from_py(T::ROOT, d.as_any(), typed_to_dict)?
         }
     };
     guard(|| value.check())?;

@@ -3,6 +3,9 @@
 //! input, and [`PySer`] writes any `Serialize` value as plain Python objects (dicts in
 //! field order, lists, floats, ints, strings).
 //!
+//! The module knows no type of this crate: a caller whose own Python objects should read as
+//! mappings (the typed configs) passes an [`AsDict`] hook that turns them into dicts.
+//!
 //! The core's serde structs stay the one source of truth: a field added to one of them
 //! is read and written here with no change. Floats cross as they are, so NaN and
 //! infinities reach the core's `validate()`, which names the field that holds them.
@@ -63,11 +66,15 @@ pub fn describe(o: &Bound<'_, PyAny>) -> String {
     format!("{name} {repr}")
 }
 
-/// Read `obj` as a `T`; an error names the path of the field that failed, under `root`
+/// The dict of one of the caller's own objects (a typed config), or `None` for any other
+/// value: how [`PyDe`] reads objects that are no `dict` or `Mapping` as mappings.
+pub type AsDict = for<'py> fn(&Bound<'py, PyAny>) -> PyResult<Option<Bound<'py, PyDict>>>;
+
+/// Read `obj` as a `T` (objects that `typed` turns into dicts read as mappings); an error names the path of the field that failed, under `root`
 /// (`params.j_l0[1]: invalid type: string "x", expected f64`; the path alone for an
 /// empty `root`, `config` for the whole value).
-pub fn from_py<T: DeserializeOwned>(root: &str, obj: &Bound<'_, PyAny>) -> PyResult<T> {
-    serde_path_to_error::deserialize(PyDe(obj)).map_err(|e| {
+pub fn from_py<T: DeserializeOwned>(root: &str, obj: &Bound<'_, PyAny>, typed: AsDict) -> PyResult<T> {
+    serde_path_to_error::deserialize(PyDe { obj, typed }).map_err(|e| {
         // (serde_path_to_error writes `?` for a key it could not read)
         let full = e.path().to_string();
         let path = full.trim_end_matches('?').trim_end_matches('.');
@@ -91,13 +98,13 @@ pub fn to_py<'py, T: Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'p
 /// The `(key, value)` pairs of a mapping.
 pub type PyItems<'py> = Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>;
 
-/// The items of a mapping (a `dict`, any `collections.abc.Mapping`, or a typed config
-/// object, read through its `to_dict()`), or `None` for anything else.
-pub fn mapping_items<'py>(o: &Bound<'py, PyAny>) -> PyResult<Option<PyItems<'py>>> {
+/// The items of a mapping (a `dict`, any `collections.abc.Mapping`, or an object that
+/// `typed` turns into a dict), or `None` for anything else.
+pub fn mapping_items<'py>(o: &Bound<'py, PyAny>, typed: AsDict) -> PyResult<Option<PyItems<'py>>> {
     if let Ok(d) = o.cast::<PyDict>() {
         return Ok(Some(d.iter().collect()));
     }
-    if let Some(d) = crate::config::typed_to_dict(o)? {
+    if let Some(d) = typed(o)? {
         return Ok(Some(d.iter().collect()));
     }
     if let Ok(m) = o.cast::<PyMapping>() {
@@ -113,13 +120,18 @@ pub fn mapping_items<'py>(o: &Bound<'py, PyAny>) -> PyResult<Option<PyItems<'py>
 }
 
 /// A Python value as serde input.
-pub struct PyDe<'a, 'py>(pub &'a Bound<'py, PyAny>);
+pub struct PyDe<'a, 'py> {
+    /// The value.
+    pub obj: &'a Bound<'py, PyAny>,
+    /// How the caller's own objects read as mappings.
+    pub typed: AsDict,
+}
 
 impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
     type Error = SerdeError;
 
     fn deserialize_any<V: Visitor<'de>>(self, v: V) -> Result<V::Value, SerdeError> {
-        let o = self.0;
+        let (o, typed) = (self.obj, self.typed);
         if o.is_none() {
             return v.visit_unit();
         }
@@ -146,19 +158,19 @@ impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
             return v.visit_str(&s.to_cow()?);
         }
         if let Ok(l) = o.cast::<PyList>() {
-            return v.visit_seq(Items::new(l.iter().collect()));
+            return v.visit_seq(Items::new(l.iter().collect(), typed));
         }
         if let Ok(t) = o.cast::<PyTuple>() {
-            return v.visit_seq(Items::new(t.iter().collect()));
+            return v.visit_seq(Items::new(t.iter().collect(), typed));
         }
-        if let Some(items) = mapping_items(o)? {
-            return v.visit_map(Pairs { items: items.into_iter(), value: None });
+        if let Some(items) = mapping_items(o, typed)? {
+            return v.visit_map(Pairs { items: items.into_iter(), value: None, typed });
         }
         // numpy arrays and scalars: as their Python values.
         if o.hasattr("tolist")? && o.get_type().module().is_ok_and(|m| m.to_string_lossy() == "numpy") {
             let plain = o.call_method0("tolist")?;
             if !plain.get_type().is(o.get_type()) {
-                return PyDe(&plain).deserialize_any(v);
+                return PyDe { obj: &plain, typed }.deserialize_any(v);
             }
         }
         let what = describe(o);
@@ -166,7 +178,7 @@ impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
     }
 
     fn deserialize_option<V: Visitor<'de>>(self, v: V) -> Result<V::Value, SerdeError> {
-        if self.0.is_none() { v.visit_none() } else { v.visit_some(self) }
+        if self.obj.is_none() { v.visit_none() } else { v.visit_some(self) }
     }
 
     fn deserialize_newtype_struct<V: Visitor<'de>>(
@@ -185,9 +197,9 @@ impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
         _: &'static [&'static str],
         v: V,
     ) -> Result<V::Value, SerdeError> {
-        match mapping_items(self.0)? {
-            Some(items) => v.visit_map(Pairs { items: items.into_iter(), value: None }),
-            None => Err(SerdeError::type_error(format!("expected a dict, got {}", describe(self.0)))),
+        match mapping_items(self.obj, self.typed)? {
+            Some(items) => v.visit_map(Pairs { items: items.into_iter(), value: None, typed: self.typed }),
+            None => Err(SerdeError::type_error(format!("expected a dict, got {}", describe(self.obj)))),
         }
     }
 
@@ -198,10 +210,10 @@ impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
         variants: &'static [&'static str],
         v: V,
     ) -> Result<V::Value, SerdeError> {
-        match self.0.cast::<PyString>() {
+        match self.obj.cast::<PyString>() {
             Ok(s) => v.visit_enum(s.to_cow()?.into_owned().into_deserializer()),
             Err(_) => {
-                Err(de::Error::custom(format!("expected one of {variants:?}, got {}", describe(self.0))))
+                Err(de::Error::custom(format!("expected one of {variants:?}, got {}", describe(self.obj))))
             }
         }
     }
@@ -215,11 +227,12 @@ impl<'de> de::Deserializer<'de> for PyDe<'_, '_> {
 struct Items<'py> {
     items: std::vec::IntoIter<Bound<'py, PyAny>>,
     len: usize,
+    typed: AsDict,
 }
 
 impl<'py> Items<'py> {
-    fn new(items: Vec<Bound<'py, PyAny>>) -> Self {
-        Self { len: items.len(), items: items.into_iter() }
+    fn new(items: Vec<Bound<'py, PyAny>>, typed: AsDict) -> Self {
+        Self { len: items.len(), items: items.into_iter(), typed }
     }
 }
 
@@ -230,7 +243,7 @@ impl<'de> SeqAccess<'de> for Items<'_> {
         &mut self,
         seed: T,
     ) -> Result<Option<T::Value>, SerdeError> {
-        self.items.next().map(|o| seed.deserialize(PyDe(&o))).transpose()
+        self.items.next().map(|o| seed.deserialize(PyDe { obj: &o, typed: self.typed })).transpose()
     }
 
     fn size_hint(&self) -> Option<usize> {
@@ -241,6 +254,7 @@ impl<'de> SeqAccess<'de> for Items<'_> {
 struct Pairs<'py> {
     items: <PyItems<'py> as IntoIterator>::IntoIter,
     value: Option<Bound<'py, PyAny>>,
+    typed: AsDict,
 }
 
 impl<'de> MapAccess<'de> for Pairs<'_> {
@@ -253,12 +267,12 @@ impl<'de> MapAccess<'de> for Pairs<'_> {
             return Err(SerdeError::type_error(format!("keys must be strings, got {}", describe(&k))));
         }
         self.value = Some(v);
-        seed.deserialize(PyDe(&k)).map(Some)
+        seed.deserialize(PyDe { obj: &k, typed: self.typed }).map(Some)
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, SerdeError> {
         let v = self.value.take().expect("a value follows its key");
-        seed.deserialize(PyDe(&v))
+        seed.deserialize(PyDe { obj: &v, typed: self.typed })
     }
 }
 

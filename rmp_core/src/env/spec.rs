@@ -484,16 +484,4 @@ impl EnvConfig {
         error::in_range("residual.scale", self.residual.scale, 0.0, 2.0)?;
         self.gains.validate()
     }
-
-    /// Parse a configuration from JSON (missing fields take their defaults) and validate it.
-    pub fn from_json(json: &str) -> Result<Self> {
-        let c: Self = error::from_json("", json)?;
-        c.validate()?;
-        Ok(c)
-    }
-
-    /// The configuration as JSON.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string(self).expect("config serialises")
-    }
 }
