@@ -86,3 +86,18 @@ def test_quick_start_runs_as_written() -> None:
     assert venv.num_envs == 256  # type: ignore[attr-defined]
     venv.close()  # type: ignore[attr-defined]
     scope["env"].close()  # type: ignore[attr-defined]
+
+
+def test_usage_page_ppo_snippet_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The usage page's SB3 recipe runs as written (one rollout instead of 4 M frames) and
+    saves what ``training.benchmark --model ... --vecnormalize ...`` reads."""
+    pytest.importorskip("stable_baselines3")
+    page = (ROOT / "docs" / "usage.md").read_text(encoding="utf-8")
+    code = next(b for b in re.findall(r"```python\n(.*?)```", page, re.DOTALL) if "PPO(" in b)
+    assert "model.learn(4_000_000)" in code
+    monkeypatch.chdir(tmp_path)
+    exec(code.replace("model.learn(4_000_000)", "model.learn(1)"), {})
+    from rmp_gym import artifacts
+
+    assert artifacts.load_normalization(tmp_path / "ppo_rmp_vecnormalize.npz") is not None
+    assert (tmp_path / "ppo_rmp.zip").stat().st_size > 0
