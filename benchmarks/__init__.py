@@ -1,1 +1,2 @@
-"""Throughput benchmarks and the peers the Rust core is timed against."""
+"""Benchmarks: throughput against the peers (:mod:`reference`), the bad-input audit, the
+configuration and rendering overheads, and the PPO recipes side by side."""

@@ -7,7 +7,7 @@ Env-steps per second (median of interleaved repeats, with min and max) at N = 1,
 65536 and 1 and 2 threads for: the Rust batch step called through the bindings
 (``BatchEnv.step``, arrays in and out), ``RMPBalanceVectorEnv.step``,
 ``rmp_gym.sb3.RMPVecEnv.step``, the single ``gymnasium.make("RMPBalance-v0")`` env, the
-numpy peer (``benchmarks/peers/numpy_rmp.py``), the same RMP as a MuJoCo model stepped
+numpy peer (``reference/numpy_rmp.py``), the same RMP as a MuJoCo model stepped
 by ``mujoco.rollout`` with the same 0.01 s step, and Gymnasium's ``Pendulum-v1`` and
 ``CartPoleVectorEnv`` for scale. One env-step is one control step of 0.02 s (two
 physics steps of 0.01 s) for the RMP implementations, one ``step`` for the Gymnasium
@@ -317,7 +317,7 @@ def bench_single(n: int, threads: int):
 
 
 def bench_numpy(n: int, threads: int):
-    from benchmarks.peers.numpy_rmp import NumpyRMPBatch
+    from reference.numpy_rmp import NumpyRMPBatch
     from rmp_gym import RMPBalanceVectorEnv
 
     start = RMPBalanceVectorEnv(num_envs=n)
@@ -333,7 +333,7 @@ def bench_mujoco(n: int, threads: int, horizon: int):
     ``horizon / 2`` env-steps per env (two physics steps per control step)."""
     import mujoco
 
-    from benchmarks.peers import mujoco_rmp
+    from reference import mujoco_rmp
     from rmp_gym import RMPBalanceVectorEnv, make_params
 
     model = mujoco_rmp.make_model(timestep=0.01)

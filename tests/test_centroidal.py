@@ -1,5 +1,5 @@
 """``physics.com`` and ``physics.centroidal_inertia`` against MuJoCo's own composite
-rigid body of the RMP (``benchmarks/peers/mujoco_rmp.py``: the same mechanism built from
+rigid body of the RMP (``reference/mujoco_rmp.py``: the same mechanism built from
 bodies, joints and inertias, never from the core's formulas).
 
 MuJoCo's ``data.crb[leg]`` is the composite inertia of the whole tree about its centre of
@@ -24,7 +24,7 @@ mujoco = pytest.importorskip(
     "mujoco", reason="the MuJoCo cross-check needs the `mujoco` package (pip install mujoco)"
 )
 
-from benchmarks.peers import mujoco_rmp as mr  # noqa: E402
+from reference import mujoco_rmp as mr  # noqa: E402
 from rmp_gym import make_params, physics  # noqa: E402
 
 EPS = np.finfo(np.float64).eps

@@ -1,5 +1,5 @@
 """The Rust core against an independent MuJoCo model of the same mechanism
-(``benchmarks/peers/mujoco_rmp.py``): instantaneous accelerations, a passive swing and
+(``reference/mujoco_rmp.py``): instantaneous accelerations, a passive swing and
 Theorem 1's closed loop.
 
 What limits the agreement (measured with the scripts behind this file's numbers; every
@@ -33,7 +33,7 @@ mujoco = pytest.importorskip(
     "mujoco", reason="the MuJoCo cross-check needs the `mujoco` package (pip install mujoco)"
 )
 
-from benchmarks.peers import mujoco_rmp as mr  # noqa: E402
+from reference import mujoco_rmp as mr  # noqa: E402
 from rmp_gym import make_params, physics  # noqa: E402
 
 P = make_params()

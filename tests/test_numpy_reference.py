@@ -1,4 +1,4 @@
-"""The numpy peer ``benchmarks/peers/numpy_rmp.py`` against the Rust core: the same
+"""The numpy peer ``reference/numpy_rmp.py`` against the Rust core: the same
 derivative, the same RKMK4 steps and the same env step, to round-off.
 
 Tolerances are derived, not tuned. The peer evaluates the same formulas in a different
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from benchmarks.peers import numpy_rmp as nr
+from reference import numpy_rmp as nr
 from rmp_gym import RMPBalanceVectorEnv, make_params, physics
 
 EPS = np.finfo(np.float64).eps

@@ -20,7 +20,7 @@ Example::
 
     import numpy as np
     from rmp_gym import RMPBalanceVectorEnv
-    from benchmarks.peers.numpy_rmp import NumpyRMPBatch
+    from reference.numpy_rmp import NumpyRMPBatch
 
     venv = RMPBalanceVectorEnv(num_envs=256)
     venv.reset(seed=0)

@@ -62,7 +62,7 @@ Kinematic tree (world → ... → proof masses)::
 
 Run as a script for the throughput figures::
 
-    .venv/bin/python -m benchmarks.peers.mujoco_rmp --envs 1 16 256 4096 --steps 100
+    .venv/bin/python -m reference.mujoco_rmp --envs 1 16 256 4096 --steps 100
 """
 
 from __future__ import annotations

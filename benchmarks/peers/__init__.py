@@ -1,1 +1,0 @@
-"""Peer implementations of the RMP physics (not the core), for the throughput benchmark."""
