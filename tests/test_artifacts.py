@@ -22,7 +22,8 @@ from rmp_gym.artifacts import (
     verify,
     write_digests,
 )
-from training.common import SHIPPED_MODEL, SHIPPED_VECNORM, SHIPPED_VECNORM_PICKLE, LearnedPolicy
+from rmp_gym.policies import from_files
+from training.common import SHIPPED_MODEL, SHIPPED_VECNORM, SHIPPED_VECNORM_PICKLE
 
 POLICIES = SHIPPED_MODEL.parent
 
@@ -56,7 +57,7 @@ def test_data_only_loaders_act_exactly_as_sb3s_own() -> None:
     model = PPO.load(str(SHIPPED_MODEL), device="cpu")
     with open(SHIPPED_VECNORM_PICKLE, "rb") as f:
         vn = pickle.load(f)  # our own file, to compare with
-    ours = LearnedPolicy(SHIPPED_MODEL, SHIPPED_VECNORM, check_digest=True)
+    ours = from_files(SHIPPED_MODEL, SHIPPED_VECNORM, check_digest=True)
     rng = np.random.default_rng(0)
     obs = rng.uniform(-1, 1, (512, 32)).astype(np.float32)
     norm = load_normalization(SHIPPED_VECNORM)
@@ -64,7 +65,7 @@ def test_data_only_loaders_act_exactly_as_sb3s_own() -> None:
     np.testing.assert_array_equal(norm(obs), vn.normalize_obs(obs))
     want, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
     # The network read as data is SB3's own, bit for bit ...
-    net, _ = ours.policy.predict(norm(obs), deterministic=True)
+    net, _ = ours.model.predict(norm(obs), deterministic=True)
     np.testing.assert_array_equal(net, want)
     # ... and the deterministic actions, evaluated in float64 (rmp_gym.mlp), are its
     # float32 forward's to float32 rounding (16 ulps of 1.0).
@@ -114,7 +115,7 @@ def test_a_pickle_is_read_only_when_allowed(tmp_path: Path) -> None:
     crafted = tmp_path / "vecnormalize.pkl"
     crafted.write_bytes(pickle.dumps(_Payload(marker)))
     with pytest.raises(ValueError, match="pickle"):
-        LearnedPolicy(SHIPPED_MODEL, crafted)
+        from_files(SHIPPED_MODEL, crafted)
     assert not marker.exists()
 
 

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from rmp_gym.evaluation import ZeroPolicy, run_episodes, wilson
 from training import benchmark
-from training.benchmark import ZeroPolicy, run_episodes, wilson
 from training.common import SHIPPED_MODEL, shipped_policy
 
 # Measured with `python -m training.benchmark --episodes 200` (results/benchmark.md): the
@@ -90,7 +90,7 @@ def test_residual_policy_rows_are_of_the_applied_action():
     """A policy acting through the residual expert is run on residual envs: a zero
     correction gives exactly the expert's episodes, effort and chatter included."""
     zero = ZeroPolicy()
-    zero.env_overrides = {"residual": {"enabled": True, "scale": 1.0}}
+    zero.env_options = {"residual": {"enabled": True, "scale": 1.0}}
     noisy = {"obs_noise_std": 0.02}
     resid, _ = run_episodes(zero, noisy, 8, 0, False)
     expert, _ = run_episodes(benchmark.Theorem1Policy, noisy, 8, 0, False)

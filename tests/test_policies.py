@@ -90,10 +90,10 @@ def test_tuned_gains_and_conditions() -> None:
     assert set(conditions.CONDITIONS) >= {"nominal", "saturation", "pushes", "mismatch", "noise"}
     for _, overrides, _ in conditions.CONDITIONS.values():
         rmp_gym.make_config(**overrides)  # every condition is a valid configuration
-    # training.conditions is the same object (one source).
-    from training import conditions as training_conditions
+    # The benchmark runs the package's conditions (one source).
+    from training import benchmark
 
-    assert training_conditions.CONDITIONS is conditions.CONDITIONS
+    assert benchmark.CONDITIONS is conditions.CONDITIONS
 
 
 def test_robust_gains_reproduce_their_record() -> None:

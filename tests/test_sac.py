@@ -1,6 +1,6 @@
 """SAC on the native vec env (issue 9, section 4): ``training.train`` trains the algorithm
 a config names, records it in the run's config.yml and the shipped card, and a SAC zip
-loads as data (``rmp_gym.artifacts.load_policy``, ``training.common.LearnedPolicy``, the
+loads as data (``rmp_gym.artifacts.load_policy``, ``rmp_gym.policies.from_files``, the
 benchmark's shipped rows) acting exactly as ``SAC.load(...).predict``."""
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ from stable_baselines3 import SAC
 
 import rmp_gym
 from rmp_gym.artifacts import load_normalization, load_policy
+from rmp_gym.policies import from_files
 from training import train as train_mod
-from training.common import ROOT, LearnedPolicy
+from training.common import ROOT
 
 SAC_CONFIG = ROOT / "configs" / "sac.yml"
 
@@ -74,7 +75,7 @@ def test_sac_loads_as_data_and_acts_as_sac_load(sac_run: Path) -> None:
     # On raw observations, through the data-only statistics, as SB3's VecNormalize.
     with open(sac_run / "vecnormalize.pkl", "rb") as f:
         vn = pickle.load(f)  # made by this test
-    ours = LearnedPolicy(sac_run / "model.zip", sac_run / "vecnormalize.npz")
+    ours = from_files(sac_run / "model.zip", sac_run / "vecnormalize.npz")
     want, _ = model.predict(vn.normalize_obs(obs), deterministic=True)
     # Deterministic actions in float64 (rmp_gym.mlp): SB3's to float32 rounding.
     np.testing.assert_allclose(ours.predict(obs)[0], np.clip(want, -1, 1), rtol=0, atol=2.0**-19)
@@ -98,7 +99,7 @@ def test_a_shipped_sac_policy_is_a_benchmark_row(
     assert card["hyperparams"]["gradient_steps"] == meta["config"]["hyperparams"]["gradient_steps"]
     assert "sac" in benchmark.SHIPPED_METHODS
     pol = benchmark.shipped_method("sac")  # checked against the written SHA256SUMS
-    assert pol.env_overrides == {}
+    assert pol.env_options == {}
     model = SAC.load(str(sac_run / "model.zip"), device="cpu")
     with open(sac_run / "vecnormalize.pkl", "rb") as f:
         vn = pickle.load(f)

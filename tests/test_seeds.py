@@ -92,7 +92,7 @@ def test_evaluate_keeps_earlier_learned_methods(
     """``evaluate --keep`` keeps the learned methods of the scores file that ``--runs``
     does not hold, with the command that evaluated them; evaluates the controllers anew
     (an old one is dropped); and refuses a file of other episodes."""
-    from training.conditions import CONDITIONS
+    from rmp_gym.conditions import CONDITIONS
 
     monkeypatch.setattr(seeds, "RESULTS", tmp_path)
     monkeypatch.setattr(seeds, "SCORES", tmp_path / "scores.json")

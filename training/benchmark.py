@@ -22,9 +22,7 @@ from __future__ import annotations
 
 import argparse
 import csv
-import math
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,34 +32,31 @@ from tqdm import tqdm
 
 from rmp_gym import (
     LQRPolicy,
-    RMPBalanceVectorEnv,
     Theorem1Policy,
     make_config,
-    physics,
     preset_config,
 )
 from rmp_gym import policies as policies_data
 from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS, push_envelope_condition
+from rmp_gym.evaluation import (
+    SETTLE_DEG,
+    ZeroPolicy,
+    condition,
+    markdown,
+    run_episodes,
+    summarize,
+)
+from rmp_gym.policies import ShippedPolicy
 from training.common import (
     SHIPPED_MODEL,
     SHIPPED_SWINGUP_MODEL,
     SHIPPED_SWINGUP_VECNORM,
     SHIPPED_VECNORM,
-    LearnedPolicy,
     method_colors,
 )
 
 TUNED_GAINS = policies_data.TUNED_GAINS  # package data: rmp_gym.policies.theorem1_tuned_gains()
 ROBUST_GAINS = policies_data.ROBUST_GAINS  # package data: rmp_gym.policies.theorem1_robust_gains()
-SETTLE_DEG = 5.0  # settled: tilt below this and staying there to the end
-
-
-class ZeroPolicy:
-    """The zero action: f_L at the middle of its range (≈ m g), no torques or forces."""
-
-    def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        obs = np.asarray(observation)
-        return np.zeros((*obs.shape[:-1], 7), dtype=np.float32), state
 
 
 def tuned_gains(path: Path = TUNED_GAINS) -> dict[str, Any] | None:
@@ -84,8 +79,13 @@ def expert_variants() -> dict[str, Any]:
 
 
 def learned_policy(
-    given: str | None, given_vn: str | None, shipped: Path, shipped_vn: Path, allow_pickle: bool
-) -> LearnedPolicy | None:
+    given: str | None,
+    given_vn: str | None,
+    shipped: Path,
+    shipped_vn: Path,
+    allow_pickle: bool,
+    env_id: str = "RMPBalance-v0",
+) -> ShippedPolicy | None:
     """A user's model (``given``, with its statistics ``given_vn``), or else the shipped
     one, whose files are checked against their SHA-256 digests; ``None`` if absent."""
     model = Path(given) if given else shipped
@@ -93,8 +93,8 @@ def learned_policy(
         print(f"note: no PPO model at {model}; benchmarking the controllers only")
         return None
     if given:
-        return LearnedPolicy(model, given_vn, allow_pickle=allow_pickle)
-    return LearnedPolicy(model, shipped_vn, check_digest=True)
+        return policies_data.from_files(model, given_vn, env_id=env_id, allow_pickle=allow_pickle)
+    return policies_data.from_files(model, shipped_vn, env_id=env_id, check_digest=True)
 
 
 #: Learned methods shipped beside ``ppo_rmpbalance`` (issue 9), each with its own row
@@ -111,16 +111,17 @@ TIME_PLOT_POLICIES = (
 )
 
 
-def shipped_method(name: str) -> LearnedPolicy:
+def shipped_method(name: str) -> ShippedPolicy:
     """The shipped policy ``name`` (its files checked against their digests), acting
-    through the env options its card records (the residual expert and its gains), not
-    through its training distribution."""
+    through the env options its card records (``expert="env"``: the residual expert and
+    its gains, :attr:`~rmp_gym.policies.ShippedPolicy.env_options`), not through its
+    training distribution."""
     base = SHIPPED_MODEL.parent
-    pol = LearnedPolicy(base / f"{name}.zip", base / f"{name}_vecnormalize.npz", check_digest=True)
+    own = policies_data.from_files(
+        base / f"{name}.zip", base / f"{name}_vecnormalize.npz", check_digest=True
+    )
     card = yaml.safe_load((base / f"{name}.yml").read_text())
-    kw = card.get("env_kwargs") or {}
-    pol.env_overrides = {k: kw[k] for k in ("residual", "gains") if k in kw}
-    return pol
+    return ShippedPolicy(name, own.model, own.normalizer, card, expert="env")
 
 
 def make_policies(args: argparse.Namespace) -> dict[str, Any]:
@@ -151,188 +152,13 @@ def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
         SHIPPED_SWINGUP_MODEL,
         SHIPPED_SWINGUP_VECNORM,
         args.allow_pickle,
+        env_id="RMPSwingUp-v0",
     )
     if ppo is not None:
         policies["ppo_swingup"] = ppo
     policies["theorem1_swingup"] = Theorem1Policy
     policies["zero"] = ZeroPolicy()
     return policies
-
-
-def condition(name: str) -> tuple[str, dict[str, Any], bool]:
-    """A condition of either task: (description, the complete overrides, paper start?);
-    a swing-up condition's overrides are RMPSwingUp-v0's preset with its own merged in."""
-    if name in SWINGUP_CONDITIONS:
-        desc, overrides, paper = SWINGUP_CONDITIONS[name]
-        return desc, preset_config("swing_up", overrides), paper
-    return CONDITIONS[name]
-
-
-def resolve(policy: Any, env: RMPBalanceVectorEnv) -> Any:
-    """A policy, or a factory ``env -> policy``: experts are built per condition so that
-    they map into that condition's action box."""
-    is_factory = isinstance(policy, type) or not hasattr(policy, "predict")
-    return policy(env) if is_factory else policy
-
-
-def residual_sum(expert: np.ndarray, actions: np.ndarray, scale: float) -> np.ndarray:
-    """The residual env's action before clipping, as the core computes it (in float64)."""
-    return (expert.astype(np.float64) + scale * actions.astype(np.float64)).astype(np.float32)
-
-
-@dataclass
-class Episodes:
-    """Per-episode results of one policy under one condition."""
-
-    success: np.ndarray
-    fell: np.ndarray  # terminated because the leg fell (tilt ≥ 90°)
-    ended: np.ndarray  # terminated for any reason (fell, leg or mass limit, ...)
-    settle_s: np.ndarray
-    ret: np.ndarray
-    effort: np.ndarray  # ∫‖u − u_hover‖² dt, u_hover = (m g, 0, 0)
-    chatter: np.ndarray  # mean ‖a_k − a_{k−1}‖² per step, in action units
-    peak_tau: np.ndarray
-    reason: np.ndarray
-    final_tilt_deg: np.ndarray  # tilt at the last step of an episode that ran to the end
-
-
-def run_episodes(
-    policy: Any,
-    overrides: dict[str, Any],
-    n: int,
-    seed: int,
-    paper_start: bool,
-    threads: int = 2,
-    bar: tqdm | None = None,
-    record: bool = False,
-) -> tuple[Episodes, dict[str, np.ndarray] | None]:
-    """Run ``n`` episodes (batched) of ``policy`` under ``overrides`` from seeds
-    ``seed + i``; stop each at its first termination or truncation."""
-    # A policy that acts through env options (the residual expert) brings them along.
-    overrides = {**overrides, **getattr(policy, "env_overrides", {})}
-    env = RMPBalanceVectorEnv(num_envs=n, autoreset_mode="disabled", threads=threads, **overrides)
-    cfg = env.config
-    pol = resolve(policy, env)
-    # From the paper's start the generators are only reseeded, as from a seeded reset.
-    starts = np.tile(physics.paper_initial_state().to_array(), (n, 1)) if paper_start else None
-    obs, _ = env.reset(seed=seed, options=None if starts is None else {"state": starts})
-    # Hover: f_L = m g with m = 6 m_p + m_L (Section 3.2.2), no torque or mass force.
-    m_g = (6 * cfg["params"]["m_p"] + cfg["params"]["m_l"]) * cfg["params"]["g"]
-    dt, steps = cfg["dt"], cfg["max_episode_steps"]
-    # With the residual expert on, the env applies Theorem 1's action plus the policy's
-    # (scaled): the same sum, computed here for the effort and chatter columns.
-    expert = Theorem1Policy(env) if cfg["residual"]["enabled"] else None
-    scale = cfg["residual"]["scale"]
-    alive = np.ones(n, dtype=bool)
-    ret, effort, peak = np.zeros(n), np.zeros(n), np.zeros(n)
-    chatter, steps_alive = np.zeros(n), np.zeros(n)
-    prev_actions: np.ndarray | None = None
-    success, ended_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    last_unsettled = np.zeros(n)
-    final_tilt = np.full(n, np.nan)
-    reason = np.full(n, "", dtype=object)
-    trace: dict[str, list] = {"states": [], "inputs": []} if record else {}
-    for k in range(steps):
-        actions, _ = pol.predict(obs, deterministic=True)
-        actions = np.asarray(actions, dtype=np.float32).reshape(n, 7)
-        applied = actions if expert is None else residual_sum(expert(obs), actions, scale)
-        u = physics.actions_to_inputs(applied, cfg)
-        if record:
-            trace["states"].append(env.states().copy())
-            trace["inputs"].append(u.copy())
-        obs, r, term, trunc, info = env.step(actions)
-        actions = applied  # what the env applied: effort and chatter are of it
-        ret[alive] += r[alive]
-        du = u.copy()
-        du[:, 0] -= m_g
-        effort[alive] += (du[alive] ** 2).sum(axis=1) * dt
-        peak[alive] = np.maximum(peak[alive], np.linalg.norm(u[alive, 1:4], axis=1))
-        clipped = np.clip(actions, -1.0, 1.0)
-        if prev_actions is not None:
-            chatter[alive] += ((clipped - prev_actions)[alive] ** 2).sum(axis=1)
-            steps_alive[alive] += 1
-        prev_actions = clipped
-        t = (k + 1) * dt
-        unsettled = info["tilt_deg"] >= SETTLE_DEG
-        last_unsettled[alive & unsettled] = t
-        ended = alive & (term | trunc)
-        success[ended] = info["is_success"][ended]
-        to_end = ended & ~term
-        final_tilt[to_end] = info["tilt_deg"][to_end]
-        ended_early[ended & term] = True
-        reason[ended & term] = info["reason"][ended & term]
-        alive &= ~ended
-        if bar is not None and ended.any():
-            bar.update(int(ended.sum()))
-        if not alive.any():
-            break
-    settle = np.where(~ended_early & (last_unsettled < steps * dt), last_unsettled, np.nan)
-    rec = None
-    if record:
-        rec = {key: np.stack(v) for key, v in trace.items()}
-        rec["t"] = np.arange(len(rec["states"])) * dt
-    fell = reason == "fell"
-    chatter = chatter / np.maximum(steps_alive, 1)
-    episodes = Episodes(
-        success, fell, ended_early, settle, ret, effort, chatter, peak, reason, final_tilt
-    )
-    return episodes, rec
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score 95 % interval of a binomial proportion."""
-    if n == 0:
-        return (math.nan, math.nan)
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (max(0.0, c - h), min(1.0, c + h))
-
-
-def summarize(name: str, cond: str, ep: Episodes) -> dict[str, Any]:
-    n = len(ep.success)
-    k = int(ep.success.sum())
-    lo, hi = wilson(k, n)
-    settle = ep.settle_s[~np.isnan(ep.settle_s)]
-    final_tilt = ep.final_tilt_deg[~np.isnan(ep.final_tilt_deg)]
-    return {
-        "policy": name,
-        "condition": cond,
-        "episodes": n,
-        "success": k / n,
-        "success_lo": lo,
-        "success_hi": hi,
-        "fall_rate": float(ep.fell.mean()),
-        "limit_rate": float((ep.ended & ~ep.fell).mean()),
-        "median_settle_s": float(np.median(settle)) if len(settle) else math.nan,
-        "median_final_tilt_deg": float(np.median(final_tilt)) if len(final_tilt) else math.nan,
-        "mean_return": float(ep.ret.mean()),
-        "effort": float(ep.effort.mean()),
-        "chatter": float(ep.chatter.mean()),
-        "peak_tau": float(ep.peak_tau.max()),
-    }
-
-
-def markdown(rows: list[dict[str, Any]]) -> str:
-    head = (
-        "| condition | policy | success (95 % CI) | falls | limits | median settle (s) "
-        "| median final tilt (°) | mean return | effort | chatter | peak ‖τ_L‖ (N·m) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n"
-    )
-    lines = []
-    for r in rows:
-        settle = "—" if math.isnan(r["median_settle_s"]) else f"{r['median_settle_s']:.2f}"
-        tilt = r["median_final_tilt_deg"]
-        final = "—" if math.isnan(tilt) else f"{tilt:.3f}"
-        lines.append(
-            f"| {r['condition']} | {r['policy']} | {100 * r['success']:.1f} % "
-            f"[{100 * r['success_lo']:.1f}, {100 * r['success_hi']:.1f}] | "
-            f"{100 * r['fall_rate']:.1f} % | {100 * r['limit_rate']:.1f} % | {settle} | "
-            f"{final} | {r['mean_return']:.1f} | "
-            f"{r['effort']:.1f} | {r['chatter']:.4f} | {r['peak_tau']:.2f} |"
-        )
-    return head + "\n".join(lines) + "\n"
 
 
 def time_plots(records: dict[str, dict[str, np.ndarray]], cfg: dict[str, Any], path: Path) -> None:

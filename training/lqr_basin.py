@@ -32,7 +32,8 @@ import numpy as np
 
 from rmp_gym import LQRPolicy, RMPBalanceVectorEnv, RMPSwingUpVectorEnv, Theorem1Policy
 from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS
-from training.benchmark import TUNED_GAINS, tuned_gains, wilson
+from rmp_gym.evaluation import wilson
+from training.benchmark import TUNED_GAINS, tuned_gains
 
 SEED = 2_000_000  # starts never used to choose anything (LQR's weights are the reward's)
 _BALANCE_START = {"start": {"max_tilt_deg": 89.0, "tilt_sampling": "angle"}}

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from rmp_gym import Theorem1Policy, humanoid
-from training.benchmark import markdown, run_episodes, summarize
+from rmp_gym.evaluation import markdown, run_episodes, summarize
 
 ROBOTS = ("humanoid.xml", "walker2d_v5.xml", "hopper.xml")
 SHORT_TRACKS = 0.95  # m: s_max for the panel whose raised arms leave the tracks

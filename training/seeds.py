@@ -77,17 +77,18 @@ def env_overrides(run_dir: Path) -> dict[str, Any]:
 def run_policy(run_dir: Path) -> Any:
     """A run's policy on raw observations: its data-only statistics (``vecnormalize.npz``),
     or, for a run older than them, its own ``vecnormalize.pkl`` (a file this machine made)."""
-    from training.common import LearnedPolicy
+    from rmp_gym.policies import from_files
 
     npz = run_dir / "vecnormalize.npz"
     if npz.exists():
-        return LearnedPolicy(run_dir / "model.zip", npz)
-    return LearnedPolicy(run_dir / "model.zip", run_dir / "vecnormalize.pkl", allow_pickle=True)
+        return from_files(run_dir / "model.zip", npz)
+    return from_files(run_dir / "model.zip", run_dir / "vecnormalize.pkl", allow_pickle=True)
 
 
 def evaluate(args: argparse.Namespace) -> dict[str, Any]:
-    from training.benchmark import expert_variants, run_episodes
-    from training.conditions import CONDITIONS
+    from rmp_gym.conditions import CONDITIONS
+    from rmp_gym.evaluation import run_episodes
+    from training.benchmark import expert_variants
 
     conditions = list(CONDITIONS)
     runs = seed_runs(Path(args.runs))

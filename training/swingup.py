@@ -33,7 +33,7 @@ import numpy as np
 
 import rmp_gym
 from rmp_gym import RMPSwingUpVectorEnv, Theorem1Policy, physics
-from training.benchmark import wilson
+from rmp_gym.evaluation import wilson
 
 SWEEP_SEED = 0  # the starts the preset was chosen on
 HELDOUT_SEED = 1_000_000  # starts never used to choose anything
@@ -290,7 +290,7 @@ def basin(n: int, threads: int, out: Path, bin_deg: float = 10.0) -> str:
     bins = _binned(r, edges)
     n_var = max(1, n // 3)
     variants = {
-        name: _binned(run(n_var, seed, threads, **rmp_gym.config._merge(angle, over)), edges)
+        name: _binned(run(n_var, seed, threads, **angle, **over), edges)  # disjoint sections
         for name, over in BASIN_VARIANTS.items()
     }
     short = ["τ 7.5", "f_L ≥ 0", "paper k"]

@@ -31,7 +31,8 @@ import yaml
 
 from rmp_gym import Theorem1Policy, make_gains
 from rmp_gym.conditions import CONDITIONS
-from training.benchmark import ROBUST_GAINS, TUNED_GAINS, run_episodes
+from rmp_gym.evaluation import run_episodes
+from training.benchmark import ROBUST_GAINS, TUNED_GAINS
 
 SEED, EPISODES = 100_000, 64
 #: The conditions of the robust objective: all but the paper's one start.

@@ -82,6 +82,7 @@ __all__ = [
     "ShippedPolicy",
     "available",
     "check_files",
+    "from_files",
     "load",
     "make_env",
     "metadata",
@@ -180,7 +181,8 @@ ExpertSide = Literal["policy", "env"]
 
 
 class ShippedPolicy:
-    """A shipped SB3 policy that acts on raw observations (see the module).
+    """A saved SB3 policy that acts on raw observations (see the module): a shipped one
+    (:func:`load`), or your own (:func:`from_files`).
 
     ``predict(obs, ...)`` follows SB3's signature and returns ``(actions, state)``, the
     actions clipped to the action box ``[-1, 1]``; calling the policy, ``policy(obs)``,
@@ -384,6 +386,69 @@ def load(name: str, *, expert: ExpertSide = "policy") -> ShippedPolicy:
     # check_files: the statistics exist exactly when SHA256SUMS lists them.
     normalizer = load_normalization(vn_path) if vn_path.exists() else None
     return ShippedPolicy(name, model, normalizer, info, expert=expert)
+
+
+def from_files(
+    model: str | Path,
+    vecnormalize: str | Path | None = None,
+    *,
+    env_id: str = "RMPBalance-v0",
+    check_digest: bool = False,
+    allow_pickle: bool = False,
+) -> ShippedPolicy:
+    """Your own saved SB3 policy, read as data as :func:`load` reads the shipped ones, and
+    acting on raw observations of ``env_id``'s envs (SB3's ``predict``; deterministic
+    actions through :class:`rmp_gym.mlp.MLPActor`).
+
+    :param model: the ``.zip`` that ``model.save`` (or ``python -m training.train``) wrote.
+    :param vecnormalize: the ``VecNormalize`` statistics it was trained with, if any: a
+        data-only ``.npz`` (:func:`rmp_gym.artifacts.save_normalization`; ``training.train``
+        writes one), or with ``allow_pickle=True`` SB3's ``.pkl`` of a file you made
+        yourself (a pickle runs whatever code it carries).
+    :param env_id: the env id it acts on (its spaces; :attr:`ShippedPolicy.env_id`).
+    :param check_digest: verify each file against its folder's ``SHA256SUMS`` first.
+    :raises ValueError: a ``.pkl`` without ``allow_pickle``, or a malformed file, naming it.
+    """
+    from rmp_gym import TASKS
+    from rmp_gym.config import EnvConfig
+    from rmp_gym.envs.common import spaces_for
+
+    if env_id not in TASKS:
+        raise ValueError(f"env_id: {env_id!r} is not one of {sorted(TASKS)}")
+    obs_space, act_space = spaces_for(EnvConfig.preset(TASKS[env_id]))
+    policy = load_policy(model, obs_space, act_space, check_digest=check_digest)
+    normalizer: ObsNormalization | None = None
+    if vecnormalize is not None:
+        vn = Path(vecnormalize)
+        if check_digest:
+            verify(vn)
+        if vn.suffix == ".npz":
+            normalizer = load_normalization(vn)
+        elif allow_pickle:
+            normalizer = _normalization_from_pickle(vn)
+        else:
+            raise ValueError(
+                f"vecnormalize: {vn} is a pickle, which can run code when loaded; pass a "
+                "data-only .npz (rmp_gym.artifacts.save_normalization), or allow_pickle="
+                "True (--allow-pickle) for a file you made yourself"
+            )
+    return ShippedPolicy(Path(model).stem, policy, normalizer, {"env_id": env_id})
+
+
+def _normalization_from_pickle(path: Path) -> ObsNormalization | None:
+    """The observation statistics of a trusted ``VecNormalize`` pickle."""
+    import pickle
+
+    with open(path, "rb") as f:
+        vn = pickle.load(f)  # trusted by the caller (allow_pickle)
+    if not vn.norm_obs:
+        return None
+    return ObsNormalization(
+        np.asarray(vn.obs_rms.mean, np.float64),
+        np.asarray(vn.obs_rms.var, np.float64),
+        float(vn.clip_obs),
+        float(vn.epsilon),
+    )
 
 
 def _make_env(
