@@ -73,3 +73,19 @@ def test_zoo_trains(algo: str, steps: int, overrides: list[str], tmp_path: Path)
     assert (runs[0] / "RMPBalance-v0.zip").exists()
     assert (runs[0] / "RMPBalance-v0" / "vecnormalize.pkl").exists()
     assert rmp_gym.__name__ == "rmp_gym"
+
+
+def test_hyperparams_are_generated_from_the_training_configs() -> None:
+    """One source for the recipes: each zoo file is what ``training.zoo_hyperparams``
+    writes from the training config of its name (``td3.yml``, zoo's own, aside)."""
+    from training import zoo_hyperparams
+
+    assert zoo_hyperparams.main(["--check"]) == 0
+    configs = {p.name for p in zoo_hyperparams.CONFIGS.glob("*.yml")}
+    assert {p.name for p in HYPERPARAMS.glob("*.yml")} == configs | {"td3.yml"}
+    ppo = yaml.safe_load((HYPERPARAMS / "ppo.yml").read_text())["RMPBalance-v0"]
+    train = yaml.safe_load((zoo_hyperparams.CONFIGS / "ppo.yml").read_text())["RMPBalance-v0"]
+    for key, value in train["hyperparams"].items():
+        if key != "policy_kwargs":
+            assert ppo[key] == value, key
+    assert ppo["policy_kwargs"].endswith("activation_fn=nn.Tanh)")

@@ -1,5 +1,7 @@
-# rl-baselines3-zoo hyperparameters for TD3 on RMPBalance-v0 (zoo's format), as sac.yml:
-# zoo's usual settings, not tuned for this task.
+# rl-baselines3-zoo hyperparameters for TD3 on RMPBalance-v0 (zoo's format): zoo's usual
+# settings, not tuned for this task. Zoo's own recipe, written by hand: the other files
+# here are generated from training/configs/ (python -m training.zoo_hyperparams), and
+# training.train has no TD3.
 RMPBalance-v0:
   n_envs: 4
   n_timesteps: !!float 1e6
