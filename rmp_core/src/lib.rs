@@ -27,8 +27,7 @@ pub mod math;
 pub mod model;
 pub mod names;
 pub mod scenario;
-mod serde_float;
-mod serde_mat;
+mod serde_repr;
 
 pub use control::{Gains, Phi, Targets, lyapunov, lyapunov_rate, theorem1};
 pub use error::{Result, RmpError};

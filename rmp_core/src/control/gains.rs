@@ -66,15 +66,15 @@ pub struct Gains {
     /// Leg-length damping `γ` (N·s/m), eq. (28).
     pub gamma: f64,
     /// Leg angular damping `L_Ω` (N·m·s/rad), symmetric positive definite, eq. (30).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub l_omega: Matrix3<f64>,
     /// Diagonal of `A = diag(a1, a2, a3)`, `a3 > a2 > a1 > 0` (N·m), eq. (30).
     pub a: Vector3<f64>,
     /// Proof-mass stiffness `P` (N/m), symmetric positive definite, eq. (29).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub p: Matrix3<f64>,
     /// Proof-mass damping `G` (N·s/m), symmetric positive definite, eq. (29).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub g: Matrix3<f64>,
     /// The choice of `Φ`.
     pub phi: Phi,
@@ -140,7 +140,7 @@ pub struct Targets {
     /// Desired proof-mass positions `s_e` (m).
     pub s_e: Vector3<f64>,
     /// Desired leg attitude `E2`, an upright rotation (`E2ᵀ e3 = −e3`).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub e2: Matrix3<f64>,
 }
 

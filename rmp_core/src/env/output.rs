@@ -17,11 +17,11 @@ macro_rules! info_keys {
     ($m:ident) => {
         $m! {
             /// Tilt from upright (degrees).
-            tilt_deg: f64 => f64, serde(with = "crate::serde_float");
+            tilt_deg: f64 => f64, serde(with = "crate::serde_repr::float");
             /// Theorem 1's `V = V_L + V_P` with the configured gains.
-            lyapunov: f64 => f64, serde(with = "crate::serde_float");
+            lyapunov: f64 => f64, serde(with = "crate::serde_repr::float");
             /// Total energy `E = T + V_grav` (J).
-            energy: f64 => f64, serde(with = "crate::serde_float");
+            energy: f64 => f64, serde(with = "crate::serde_repr::float");
             /// Balanced within the success criteria.
             is_success: bool => bool;
             /// Why the episode terminated, if it did (in a column: the

@@ -16,16 +16,16 @@ pub struct Params {
     /// Leg mass `m_L` (kg).
     pub m_l: f64,
     /// Leg inertia `J_L0` about the CoM, in {L} (kg·m²).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub j_l0: Matrix3<f64>,
     /// Mass `m_p` of **each** of the six proof masses (kg); `m = 6 m_p + m_L`.
     pub m_p: f64,
     /// Inertia `J_P0` of the PMA frame without its proof masses, in {P} (kg·m²).
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub j_p0: Matrix3<f64>,
     /// Hip damping `D` (τ_D = −D Ω_PL), in {P} (N·m·s/rad). May be zero (no damping)
     /// but must then be exactly zero; otherwise symmetric positive definite.
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub d: Matrix3<f64>,
     /// Gravitational acceleration `g` (m/s²); gravity points along `+e3`.
     pub g: f64,

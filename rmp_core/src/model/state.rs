@@ -23,12 +23,12 @@ pub struct StateOf<T: Scalar> {
     /// Leg extension rate `ρ̇` (m/s).
     pub rho_dot: T,
     /// Leg attitude `R_L`: {L} → {I}.
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub r_l: Matrix3<T>,
     /// Leg angular velocity `Ω_L`, in {L} (rad/s).
     pub omega_l: Vector3<T>,
     /// PMA attitude relative to the leg `R_PL`: {P} → {L}.
-    #[serde(with = "crate::serde_mat")]
+    #[serde(with = "crate::serde_repr::mat")]
     pub r_pl: Matrix3<T>,
     /// PMA angular velocity relative to the leg `Ω_PL`, in {P} (rad/s).
     pub omega_pl: Vector3<T>,
