@@ -119,7 +119,28 @@ impl Dense {
     }
 
     fn forward(&self, x: &[f64], y: &mut [f64]) {
-        for ((yj, row), b) in y.iter_mut().zip(self.weight.chunks_exact(self.inputs)).zip(&self.bias) {
+        // Each unit's sum is `b + w_0 x_0 + w_1 x_1 + ...` in that order. Four units at a
+        // time keep four independent sums in flight (one sum alone waits on its last
+        // addition at every term); each is still summed in its own order, so the bits are
+        // those of one unit at a time.
+        const U: usize = 4;
+        let n = self.inputs;
+        let mut ys = y.chunks_exact_mut(U);
+        let mut ws = self.weight.chunks_exact(U * n);
+        let mut bs = self.bias.chunks_exact(U);
+        for ((yq, wq), bq) in (&mut ys).zip(&mut ws).zip(&mut bs) {
+            let mut acc: [f64; U] = bq.try_into().expect("U biases");
+            for (k, xk) in x.iter().enumerate() {
+                for (u, a) in acc.iter_mut().enumerate() {
+                    *a += wq[u * n + k] * xk;
+                }
+            }
+            for (yj, a) in yq.iter_mut().zip(acc) {
+                *yj = self.activation.apply(a);
+            }
+        }
+        let rest = ys.into_remainder().iter_mut().zip(ws.remainder().chunks_exact(n));
+        for ((yj, row), b) in rest.zip(bs.remainder()) {
             let mut acc = *b;
             for (w, xk) in row.iter().zip(x) {
                 acc += w * xk;
@@ -252,6 +273,27 @@ mod tests {
             let mut one = [0.0];
             mlp.actions(row, &mut one);
             assert_eq!(one[0].to_bits(), want.to_bits());
+        }
+    }
+
+    #[test]
+    fn units_in_fours_sum_as_one_unit_at_a_time() {
+        // 9 units (two groups of four and one left over) over 33 inputs, weights of every
+        // magnitude: each output is the sequential sum b + w_0 x_0 + ..., bit for bit.
+        let (units, inputs) = (9, 33);
+        let v = |i: usize| ((i * 7919 % 1000) as f64 - 500.0) * 10f64.powi((i % 13) as i32 - 6);
+        let weight: Vec<f64> = (0..units * inputs).map(v).collect();
+        let bias: Vec<f64> = (0..units).map(|j| v(j + 5000)).collect();
+        let x: Vec<f64> = (0..inputs).map(|k| v(k + 9000)).collect();
+        let layer = Dense::new(weight.clone(), bias.clone(), inputs, Activation::Identity).unwrap();
+        let mut y = vec![0.0; units];
+        layer.forward(&x, &mut y);
+        for j in 0..units {
+            let mut want = bias[j];
+            for k in 0..inputs {
+                want += weight[j * inputs + k] * x[k];
+            }
+            assert_eq!(y[j].to_bits(), want.to_bits(), "unit {j}");
         }
     }
 
