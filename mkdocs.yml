@@ -20,6 +20,7 @@ nav:
   - Using it: usage.md
   - Environments: []  # filled by docs/hooks.py, one page per registered env id
   - Tasks: tasks.md
+  - Controllers: controllers.md
   - Physics: physics.md
   - Results:
       - Learned vs Lyapunov: benchmark.md

@@ -146,13 +146,31 @@ def on_config(config: Any) -> Any:
     return config
 
 
+_INCLUDE = re.compile(r"^<!-- include: (results/[\w./-]+\.md) -->$", re.MULTILINE)
+
+
+def include_results(markdown: str) -> str:
+    """``<!-- include: results/x.md -->`` (a comment on GitHub) becomes that file's body,
+    its title dropped and its headings one level down, so that a docs page shows a table
+    the scripts wrote."""
+
+    def body(m: re.Match[str]) -> str:
+        text = (ROOT / m.group(1)).read_text(encoding="utf-8")
+        lines = text.splitlines()
+        if lines and lines[0].startswith("# "):
+            lines = lines[1:]
+        return "\n".join("#" + line if line.startswith("#") else line for line in lines).strip()
+
+    return _INCLUDE.sub(body, markdown)
+
+
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Files) -> str:
     # The repository's layout on GitHub (docs/ beside results/) is the site's with
     # results/ inside: a docs page's "../results/x" is the site's "results/x", and a
     # results page's "../docs/x" is the site's "../x".
     if page.file.src_uri.startswith("results/"):
         return markdown.replace("](../docs/", "](../")
-    return markdown.replace("](../results/", "](results/")
+    return include_results(markdown).replace("](../results/", "](results/")
 
 
 def on_files(files: Files, config: Any) -> Files:

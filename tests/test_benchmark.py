@@ -41,7 +41,7 @@ def test_benchmark_end_to_end_is_reproducible(tmp_path):
     policies = {r["policy"] for r in rows_a if r["condition"] in benchmark.CONDITIONS}
     swing = {r["policy"] for r in rows_a if r["condition"] in benchmark.SWINGUP_CONDITIONS}
     assert {"theorem1_paper", "zero"} <= policies
-    assert {"theorem1_swingup", "zero"} <= swing
+    assert {"theorem1_swingup", "lqr_swingup", "zero"} <= swing
     # 3 episodes per randomised condition, 1 from the paper's start, for every policy
     assert len(eps) == len(policies) * (3 * (len(benchmark.CONDITIONS) - 1) + 1) + len(
         swing

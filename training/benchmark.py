@@ -9,11 +9,12 @@
 The ``swingup_*`` conditions run RMPSwingUp-v0 (its preset, with the condition's
 overrides) with its own policies: its PPO policy (``--swingup-model``; by default the
 shipped ``rmp_gym/data/policies/ppo_rmpswingup.zip``), ``theorem1_swingup`` (Theorem 1 with the
-task's default gains) and ``zero``.
+task's default gains), ``lqr_swingup`` (``rmp_gym.LQRPolicy`` on its box) and ``zero``.
 
 Every policy meets the same start states, pushes, parameter draws and noise (env ``i`` of a
 condition is seeded ``seed + i`` for all of them). Writes ``benchmark.md`` (table),
-``benchmark.csv`` (summary), ``episodes.csv`` (per episode), ``time_plots.png`` (the
+``benchmark.csv`` (summary), ``controllers.md`` (policies against conditions: success
+and effort), ``episodes.csv`` (per episode), ``time_plots.png`` (the
 paper's quantities from the paper's start, for the policies of ``TIME_PLOT_POLICIES``)
 and ``envelope.png`` (success rate against push magnitude).
 """
@@ -41,6 +42,7 @@ from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS, push_envelope_con
 from rmp_gym.evaluation import (
     SETTLE_DEG,
     ZeroPolicy,
+    by_condition,
     condition,
     markdown,
     run_episodes,
@@ -144,7 +146,7 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
 
 def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
     """RMPSwingUp-v0's policies: its PPO policy (if there is one), Theorem 1 with the
-    task's gains, and the zero action."""
+    task's gains, LQR, and the zero action."""
     policies: dict[str, Any] = {}
     ppo = learned_policy(
         args.swingup_model,
@@ -157,6 +159,8 @@ def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
     if ppo is not None:
         policies["ppo_swingup"] = ppo
     policies["theorem1_swingup"] = Theorem1Policy
+    # LQR about the upright with the reward's weights (issue 24), on the swing-up's box.
+    policies["lqr_swingup"] = LQRPolicy
     policies["zero"] = ZeroPolicy()
     return policies
 
@@ -369,6 +373,18 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         f"effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt (N², N²m², N²: distance from hovering); "
         f"chatter: mean ‖a_k − a_{{k−1}}‖² per step of the clipped action.\n"
         f"\nBalance envelope ({env_eps} episodes per point):\n\n{markdown(env_rows)}"
+    )
+    tasks = [
+        ("RMPBalance-v0", [r for r in rows if r["condition"] in CONDITIONS]),
+        ("RMPSwingUp-v0", [r for r in rows if r["condition"] in SWINGUP_CONDITIONS]),
+    ]
+    (out / "controllers.md").write_text(
+        "# Every controller and learned policy, per condition\n\n"
+        "Success in % [Wilson 95 %] · mean effort ∫‖(f_L − m g, τ_L, u_s)‖² dt, on the same "
+        f"{args.episodes} seeded episodes per condition and policy (`python -m "
+        "training.benchmark`; every metric: `benchmark.md`; the cost of each per control "
+        "step: `controller_cost.md`).\n"
+        + "".join(f"\n## {task}\n\n{by_condition(r)}" for task, r in tasks if r)
     )
     with open(out / "benchmark.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -67,6 +67,7 @@ __all__ = [
     "Policy",
     "Table",
     "ZeroPolicy",
+    "by_condition",
     "condition",
     "conditions_of",
     "evaluate",
@@ -321,6 +322,32 @@ def markdown(rows: Iterable[Mapping[str, Any]]) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+def by_condition(rows: Iterable[Mapping[str, Any]]) -> str:
+    """The rows as one markdown table of policies against conditions, each cell the
+    success in % with its Wilson 95 % interval and the mean effort: the comparison at a
+    glance (in the order the rows come)."""
+    rows = list(rows)
+    conds = list(dict.fromkeys(r["condition"] for r in rows))
+    names = list(dict.fromkeys(r["policy"] for r in rows))
+    cell = {(r["policy"], r["condition"]): r for r in rows}
+    lines = [
+        "| policy | " + " | ".join(conds) + " |",
+        "|---|" + "---|" * len(conds),
+    ]
+    for name in names:
+        cells = []
+        for c in conds:
+            r = cell.get((name, c))
+            cells.append(
+                "—"
+                if r is None
+                else f"{100 * r['success']:.1f} [{100 * r['success_lo']:.1f}, "
+                f"{100 * r['success_hi']:.1f}] · {r['effort']:.1f}"
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 class Table(list[dict[str, Any]]):
     """The rows of an evaluation (:func:`summarize`'s dicts), one per condition and
     policy, conditions outermost."""
@@ -335,6 +362,10 @@ class Table(list[dict[str, Any]]):
     def markdown(self) -> str:
         """The table in markdown, as ``results/benchmark.md`` prints it."""
         return markdown(self)
+
+    def by_condition(self) -> str:
+        """Policies against conditions in one markdown table (:func:`by_condition`)."""
+        return by_condition(self)
 
     def to_csv(self, path: str | Path) -> None:
         """The rows as CSV, the columns of ``results/benchmark.csv``."""
