@@ -1,8 +1,8 @@
 """Reliability, third round (issue 21): threads, artefacts checked whole, inputs within
-bounds that still broke, snapshots that contradict themselves. Each test names the
-defect of the issue it covers; each failed on ``c508a01``. What could kill, hang or
-exhaust the interpreter runs in a subprocess with a bounded wait and, where it could
-allocate without bound, an ``RLIMIT_AS`` memory limit.
+bounds that still broke, snapshots that contradict themselves, Ctrl-C inside one step.
+Each test names the defect of the issue it covers; each failed on ``c508a01``. What could
+kill, hang or exhaust the interpreter runs in a subprocess with a bounded wait and, where
+it could allocate without bound, an ``RLIMIT_AS`` memory limit.
 """
 
 from __future__ import annotations
@@ -11,10 +11,12 @@ import copy
 import json
 import pickle
 import shutil
+import signal
 import subprocess
 import sys
 import textwrap
 import threading
+import time
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -624,3 +626,98 @@ def test_the_python_half_of_a_pickle_is_checked_against_the_core() -> None:
     # The reported configuration is rebuilt from the checked one, never taken as saved.
     again = _restored(env, lambda d: d.update(_config={"dt": 0.5}))
     assert again.config["dt"] == 0.02
+
+
+# -- defect 11: Ctrl-C inside one batch step -------------------------------------------------
+
+# One step at the bounds the issue names: 8192 envs × 10 000 substeps, about 20 s in one
+# piece on one core. Each front end reaches the core's step through its own path; `core`
+# is its batch, `twin` an untouched copy, `step` one step returning what it compares.
+_LONG_STEP = {
+    "BatchEnv, 2 threads": """
+        env = _rmp_gym.BatchEnv({"substeps": S}, N, 0, "next_step", 2)
+        core = env
+        twin = twin_core = _rmp_gym.BatchEnv.from_snapshot(env.snapshot())
+        def step(e):
+            return e.step(a)[:2]
+        """,
+    "gymnasium vector env": """
+        env = gym.make_vec("RMPBalance-v0", num_envs=N, substeps=S, threads=1)
+        env.reset(seed=0)
+        twin = pickle.loads(pickle.dumps(env))
+        core, twin_core = env.unwrapped._core, twin.unwrapped._core
+        def step(e):
+            return e.step(a)[:2]
+        """,
+    "SB3 RMPVecEnv, same-step autoreset": """
+        from rmp_gym.sb3 import RMPVecEnv
+        env = RMPVecEnv(num_envs=N, seed=0, substeps=S, threads=1)
+        env.reset()
+        twin = pickle.loads(pickle.dumps(env))
+        core, twin_core = env._core, twin._core
+        def step(e):
+            return e.step(a)[:2]
+        """,
+}
+
+
+@pytest.mark.parametrize("front_end", list(_LONG_STEP))
+def test_ctrl_c_inside_one_batch_step_raises_and_leaves_the_batch_as_it_was(
+    front_end: str,
+) -> None:
+    """Defect 11: SIGINT one second into a step at the bounds. The step stops between two
+    segments with ``KeyboardInterrupt`` (before: after the whole step, 19 s), and every
+    env is as it was before the step: the core's snapshot (states, generators, counters,
+    last outputs) is the same text, and a step from there is the step of a copy taken
+    before (both shortened to 2 substeps, so that the test need not run a 20 s step)."""
+    # Tens of segments even on two threads, not one.
+    assert 8192 * _rmp_gym.MAX_SUBSTEPS > 32 * _rmp_gym.SEGMENT_WORK
+    code = (
+        """
+        import pickle, sys, time
+        import gymnasium as gym, numpy as np
+        import rmp_gym
+        from rmp_gym import _rmp_gym
+        N, S = 8192, _rmp_gym.MAX_SUBSTEPS
+        a = np.full((N, 7), 0.1, np.float32)
+        """
+        + _LONG_STEP[front_end]
+        + """
+        before = core.snapshot()
+        print("stepping", flush=True)
+        t0 = time.monotonic()
+        try:
+            step(env)
+        except KeyboardInterrupt:
+            print(f"interrupted after {time.monotonic() - t0:.2f} s", flush=True)
+        else:
+            sys.exit("the step ended without KeyboardInterrupt")
+        if core.snapshot() != before:
+            sys.exit("the interrupted step changed the batch")
+        for c in (core, twin_core):
+            c.set_config(dict(c.config.to_dict(), substeps=2))
+        for k in range(3):
+            for x, y in zip(step(env), step(twin), strict=True):
+                assert np.array_equal(x, y), k
+        assert core.snapshot() == twin_core.snapshot()
+        print("ok", flush=True)
+        """
+    )
+    with subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    ) as proc:
+        try:
+            assert proc.stdout is not None
+            if proc.stdout.readline().strip() == "stepping":
+                time.sleep(1.0)  # well inside the step, which takes 20 s in one piece
+                proc.send_signal(signal.SIGINT)
+            # A hang guard only: interrupted, the child ends within seconds.
+            out, err = proc.communicate(timeout=180)
+        finally:
+            proc.kill()
+    assert proc.returncode == 0, f"rc {proc.returncode}\nstdout: {out}\nstderr: {err}"
+    assert out.strip().endswith("ok"), out
+    assert "internal error" not in err and "panicked" not in err, err

@@ -2,7 +2,7 @@
 
 use crate::config::{self, PyEnvConfig, PyParams};
 use crate::convert;
-use crate::errors::{guard, invalid};
+use crate::errors::{guard, invalid, signal_check};
 use crate::gate::Gate;
 use crate::outputs::{ResetResult, StepResult, reset_result, step_result};
 use numpy::ndarray::Array2;
@@ -191,6 +191,9 @@ impl PyBatchEnv {
     /// Step every env with its row of `actions` (`N × 7` float32). Returns
     /// `(obs, reward, terminated, truncated, info)`; in same-step mode `info` also
     /// holds `has_final`, `final_obs` and `final_info` (a dict of the same arrays).
+    /// Ctrl-C during a long step (more than `SEGMENT_WORK` integrator steps per worker
+    /// thread) raises `KeyboardInterrupt` within one segment and leaves every env as it
+    /// was before the step.
     fn step<'py>(&self, py: Python<'py>, actions: PyReadonlyArray2<'py, f32>) -> PyResult<StepResult<'py>> {
         // Our own copy, in C order whatever the layout (a Fortran-ordered array is not
         // read in memory order), taken while the GIL is held: once it is released another
@@ -206,8 +209,16 @@ impl PyBatchEnv {
                 ));
             }
             let same_step = inner.autoreset() == AutoresetMode::SameStep;
-            // Step, and write the columns, with the GIL released.
-            py.detach(|| guard(|| inner.step_columns(&a, same_step)))
+            // Step, and write the columns, with the GIL released; a long step looks for
+            // Ctrl-C between its segments and, interrupted, leaves the batch as it was.
+            let mut raised = None;
+            let stepped = py.detach(|| {
+                guard(|| inner.step_columns_interruptible(&a, same_step, &mut signal_check(&mut raised)))
+            });
+            match (stepped, raised) {
+                (_, Some(e)) => Err(e),
+                (r, None) => r,
+            }
         })?;
         step_result(py, columns)
     }

@@ -60,6 +60,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_ENVS", rmp_core::bounds::MAX_ENVS)?;
     m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;
+    m.add("SEGMENT_WORK", rmp_core::env::SEGMENT_WORK)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(physics::validate_state, m)?)?;
     m.add_function(wrap_pyfunction!(physics::observation_bounds, m)?)?;

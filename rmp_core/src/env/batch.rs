@@ -9,7 +9,7 @@
 
 use crate::bounds;
 use crate::env::action::episode_limits;
-use crate::env::columns::OutputColumns;
+use crate::env::columns::{ColumnsMut, OutputColumns};
 use crate::env::episode::{AutoresetMode, Slot, reset_slot, start_episode};
 use crate::env::kernel::{Kernel, LANES, step_run};
 use crate::env::observation::{ACT_DIM, OBS_DIM, check_rates, observation_bounds};
@@ -26,6 +26,11 @@ const PARALLEL_MIN_ENVS: usize = 64;
 // A parallel step splits the batch into runs of PARALLEL_MIN_ENVS / 2 envs: whole
 // groups of lanes, so that no run but the last has a ragged tail.
 const _: () = assert!((PARALLEL_MIN_ENVS / 2).is_multiple_of(LANES));
+
+/// Integrator steps (envs × `substeps`) per worker thread in one segment of
+/// [`BatchEnv::step_columns_interruptible`], the work between two looks for Ctrl-C: about
+/// 0.3 s of one core. A step with no more than this per thread runs in one piece.
+pub const SEGMENT_WORK: u64 = 1 << 20;
 
 /// The worker threads of a batch, and the process that started them. A child of
 /// `fork` inherits the pool but not its threads: it must start its own, or its first
@@ -46,6 +51,28 @@ pub struct BatchEnv {
     kernel: Kernel,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
+    /// The envs as they were before a segmented step, for it to put back if it is
+    /// stopped (empty until the first such step; kept after it).
+    undo: Undo,
+}
+
+/// Copies of the envs before a segmented step: empty, or one slot and one output per env
+/// (those of envs the step under way has not reached are stale).
+#[derive(Debug, Default)]
+struct Undo {
+    slots: Vec<Slot>,
+    outputs: Vec<EnvOutput>,
+}
+
+/// Where one step's results go besides the records.
+enum Out<'a> {
+    /// The records alone.
+    Records,
+    /// The records and their columns.
+    Columns(ColumnsMut<'a>),
+    /// The columns too, after a copy of each env as it was before is saved into the two
+    /// slices (the same envs), so that a stopped step can put it back.
+    Saving(ColumnsMut<'a>, &'a mut [Slot], &'a mut [EnvOutput]),
 }
 
 /// A serialisable copy of a batch (for pickling and `deepcopy`).
@@ -217,6 +244,7 @@ impl BatchEnv {
             kernel: Kernel::best(),
             slots: error::try_vec("num_envs", num_envs, slot)?,
             outputs: error::try_vec("num_envs", num_envs, EnvOutput::default())?,
+            undo: Undo::default(),
         };
         let seeds: Vec<Option<u64>> = (0..num_envs as u64).map(|i| Some(seed.wrapping_add(i))).collect();
         env.reset(Some(&seeds), None)?;
@@ -419,24 +447,146 @@ impl BatchEnv {
         Ok(columns)
     }
 
+    /// [`BatchEnv::step_columns`] for callers that need a long step to be stoppable (the
+    /// bindings look for Ctrl-C in `keep_going`). A step of more than [`SEGMENT_WORK`]
+    /// integrator steps (`num_envs × substeps`) per worker thread runs in segments of
+    /// consecutive envs, each on the worker threads, and `keep_going` is called between two
+    /// segments; when it returns `false` the step stops with [`RmpError::Interrupted`] and
+    /// the batch is exactly as it was before the step: states, generators, counters and
+    /// outputs. A shorter step is [`BatchEnv::step_columns`] itself, and `keep_going` is not
+    /// called. Either way the results are bit for bit those of [`BatchEnv::step_columns`].
+    ///
+    /// To put an interrupted step back, the batch copies each segment's envs before it steps
+    /// them and keeps the copies until the step ends: up to one slot and one output per env
+    /// (about as much memory again as the batch holds). Where that memory cannot be
+    /// reserved, the step runs in one piece, uninterruptible, as [`BatchEnv::step_columns`]
+    /// does.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::RmpError;
+    /// use rmp_core::env::{AutoresetMode, BatchEnv, EnvConfig};
+    /// let config = EnvConfig { substeps: 10_000, ..EnvConfig::default() };
+    /// let mut env = BatchEnv::new(config, 256, 0, AutoresetMode::NextStep, 1).unwrap();
+    /// let before = env.snapshot();
+    /// let stop = env.step_columns_interruptible(&[0.0; 256 * 7], false, &mut || false);
+    /// assert!(matches!(stop, Err(RmpError::Interrupted)));
+    /// assert_eq!(env.snapshot(), before);
+    /// ```
+    pub fn step_columns_interruptible(
+        &mut self,
+        actions: &[f32],
+        finals: bool,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<OutputColumns> {
+        let mut columns = OutputColumns::zeroed(self.num_envs(), finals)?;
+        match self.segment_envs() {
+            Some(segment) => self.step_segments(actions, &mut columns, segment, keep_going)?,
+            None => self.step_with(actions, Some(&mut columns))?,
+        }
+        Ok(columns)
+    }
+
+    /// Whether a step runs on the worker threads (else on the caller's alone).
+    fn parallel(&self) -> bool {
+        self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS
+    }
+
+    /// The envs of one segment of an interruptible step: [`SEGMENT_WORK`] integrator steps
+    /// per worker thread, rounded up to whole runs of a parallel step; `None` where the
+    /// whole batch is one segment.
+    fn segment_envs(&self) -> Option<usize> {
+        let workers = if self.parallel() { self.threads as u64 } else { 1 };
+        let per_env = u64::from(self.config.substeps);
+        let run = (PARALLEL_MIN_ENVS / 2) as u64;
+        let envs = (SEGMENT_WORK * workers).div_ceil(per_env).div_ceil(run) * run;
+        (envs < self.num_envs() as u64).then_some(envs as usize)
+    }
+
     fn step_with(&mut self, actions: &[f32], columns: Option<&mut OutputColumns>) -> Result<()> {
         self.check_actions(actions)?;
-        if self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS {
+        let out = match columns {
+            Some(c) => Out::Columns(c.as_mut()),
+            None => Out::Records,
+        };
+        self.step_range(0, actions, out)
+    }
+
+    /// [`BatchEnv::step_with`] in segments of `segment` envs, calling `keep_going` between
+    /// two (see [`BatchEnv::step_columns_interruptible`]).
+    fn step_segments(
+        &mut self,
+        actions: &[f32],
+        columns: &mut OutputColumns,
+        segment: usize,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<()> {
+        self.check_actions(actions)?;
+        let n = self.num_envs();
+        // The buffers that hold the envs as they were before the step, kept between
+        // steps: only the first long step pays for their pages.
+        let mut undo = std::mem::take(&mut self.undo);
+        if undo.slots.len() != n {
+            undo = Undo::default();
+            if undo.slots.try_reserve_exact(n).is_err() || undo.outputs.try_reserve_exact(n).is_err() {
+                // No room to undo a stopped step: step in one piece, as `step` does.
+                return self.step_range(0, actions, Out::Columns(columns.as_mut()));
+            }
+            undo.slots.extend_from_slice(&self.slots);
+            undo.outputs.extend_from_slice(&self.outputs);
+        }
+        let mut rest = columns.as_mut();
+        let mut result = Ok(());
+        let mut stepped = 0;
+        for start in (0..n).step_by(segment) {
+            if start > 0 && !keep_going() {
+                result = Err(RmpError::Interrupted);
+                break;
+            }
+            let end = (start + segment).min(n);
+            let (part, tail) = rest.split_at(end - start);
+            rest = tail;
+            let save = Out::Saving(part, &mut undo.slots[start..end], &mut undo.outputs[start..end]);
+            result = self.step_range(start, &actions[start * ACT_DIM..end * ACT_DIM], save);
+            if result.is_err() {
+                break;
+            }
+            stepped = end;
+        }
+        if result.is_err() {
+            // Put the stepped envs back as they were (a failed segment stepped none).
+            self.slots[..stepped].swap_with_slice(&mut undo.slots[..stepped]);
+            self.outputs[..stepped].swap_with_slice(&mut undo.outputs[..stepped]);
+        }
+        self.undo = undo;
+        result
+    }
+
+    /// Step the envs from `start` on with `actions` (checked; one row per env) into `out`:
+    /// on the worker threads if the batch is [`BatchEnv::parallel`].
+    fn step_range(&mut self, start: usize, actions: &[f32], out: Out<'_>) -> Result<()> {
+        let end = start + actions.len() / ACT_DIM;
+        let parallel = self.parallel();
+        if parallel {
             self.pool()?;
-            let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
+        }
+        let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
+        let (slots, outputs) = (&mut self.slots[start..end], &mut self.outputs[start..end]);
+        // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
+        // an env changes nothing in its result.
+        let run = PARALLEL_MIN_ENVS / 2;
+        if parallel {
             let pool = &self.pool.as_ref().expect("started above").pool;
-            let (slots, outputs) = (&mut self.slots, &mut self.outputs);
-            // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
-            // an env changes nothing in its result.
-            let run = PARALLEL_MIN_ENVS / 2;
             let runs = slots
                 .par_chunks_mut(run)
                 .zip(outputs.par_chunks_mut(run))
                 .zip(actions.par_chunks(run * ACT_DIM));
-            match columns {
-                None => pool.install(|| runs.for_each(|((s, o), a)| step_run(kernel, config, mode, s, a, o))),
-                Some(c) => {
-                    let chunks = c.chunks_mut(run);
+            match out {
+                Out::Records => {
+                    pool.install(|| runs.for_each(|((s, o), a)| step_run(kernel, config, mode, s, a, o)))
+                }
+                Out::Columns(c) => {
+                    let chunks = c.into_chunks(run);
                     pool.install(|| {
                         runs.zip(chunks).for_each(|(((s, o), a), mut c)| {
                             step_run(kernel, config, mode, s, a, o);
@@ -444,12 +594,41 @@ impl BatchEnv {
                         })
                     })
                 }
+                Out::Saving(c, saved_slots, saved_outputs) => {
+                    let chunks = c.into_chunks(run);
+                    let saved = saved_slots.par_chunks_mut(run).zip(saved_outputs.par_chunks_mut(run));
+                    pool.install(|| {
+                        runs.zip(saved).zip(chunks).for_each(|((((s, o), a), (ss, so)), mut c)| {
+                            ss.clone_from_slice(s);
+                            so.copy_from_slice(o);
+                            step_run(kernel, config, mode, s, a, o);
+                            c.write(o);
+                        })
+                    })
+                }
             }
         } else {
-            let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
-            step_run(kernel, config, mode, &mut self.slots, actions, &mut self.outputs);
-            if let Some(c) = columns {
-                c.as_mut().write(&self.outputs);
+            match out {
+                Out::Records => step_run(kernel, config, mode, slots, actions, outputs),
+                Out::Columns(mut c) => {
+                    step_run(kernel, config, mode, slots, actions, outputs);
+                    c.write(outputs);
+                }
+                Out::Saving(c, saved_slots, saved_outputs) => {
+                    // Run by run, so that the copy and the step read the envs once.
+                    let runs = slots
+                        .chunks_mut(run)
+                        .zip(outputs.chunks_mut(run))
+                        .zip(actions.chunks(run * ACT_DIM))
+                        .zip(saved_slots.chunks_mut(run).zip(saved_outputs.chunks_mut(run)))
+                        .zip(c.into_chunks(run));
+                    for ((((s, o), a), (ss, so)), mut c) in runs {
+                        ss.clone_from_slice(s);
+                        so.copy_from_slice(o);
+                        step_run(kernel, config, mode, s, a, o);
+                        c.write(o);
+                    }
+                }
             }
         }
         Ok(())
@@ -484,6 +663,7 @@ impl BatchEnv {
             kernel: Kernel::best(),
             slots: s.slots,
             outputs: s.outputs,
+            undo: Undo::default(),
         })
     }
 
@@ -520,6 +700,136 @@ impl Clone for BatchEnv {
             kernel: self.kernel,
             slots: self.slots.clone(),
             outputs: self.outputs.clone(),
+            undo: Undo::default(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The segmented step against the step in one piece: the same results bit for bit
+    //! whatever the segment, the thread count and the autoreset mode, and a stopped step
+    //! that leaves the batch as it was.
+    use super::*;
+
+    fn actions(n: usize, k: usize) -> Vec<f32> {
+        (0..n * ACT_DIM).map(|j| (((j * 5 + k * 11) % 13) as f32 / 6.0 - 1.0) * 0.8).collect()
+    }
+
+    fn config() -> EnvConfig {
+        // Short episodes and noise: autoresets and the generators run within the test.
+        EnvConfig { max_episode_steps: 15, obs_noise_std: 0.01, ..EnvConfig::default() }
+    }
+
+    #[test]
+    fn segments_step_as_one_piece() {
+        for mode in [AutoresetMode::NextStep, AutoresetMode::SameStep, AutoresetMode::Disabled] {
+            let finals = mode == AutoresetMode::SameStep;
+            for (n, threads) in [(1, 1), (5, 1), (100, 1), (100, 3), (130, 2)] {
+                for segment in [1, 7, 32, 64, 1000] {
+                    let what = format!("{mode:?}, {n} envs, {threads} threads, segments of {segment}");
+                    let mut env = BatchEnv::new(config(), n, 3, mode, threads).unwrap();
+                    let mut twin = env.clone();
+                    for k in 0..40 {
+                        let a = actions(n, k);
+                        let mut c = OutputColumns::zeroed(n, finals).unwrap();
+                        let mut calls = 0;
+                        env.step_segments(&a, &mut c, segment, &mut || {
+                            calls += 1;
+                            true
+                        })
+                        .unwrap();
+                        assert_eq!(calls, n.div_ceil(segment) - 1, "{what}");
+                        assert_eq!(c, twin.step_columns(&a, finals).unwrap(), "{what}, step {k}");
+                        assert_eq!(env.outputs(), twin.outputs(), "{what}, step {k}");
+                        if mode == AutoresetMode::Disabled {
+                            let done: Vec<bool> =
+                                c.terminated.iter().zip(&c.truncated).map(|(a, b)| *a || *b).collect();
+                            env.reset(None, Some(&done)).unwrap();
+                            twin.reset(None, Some(&done)).unwrap();
+                        }
+                    }
+                    assert_eq!(env.snapshot(), twin.snapshot(), "{what}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_stopped_step_leaves_the_batch_as_it_was() {
+        for (threads, mode) in [(1, AutoresetMode::NextStep), (2, AutoresetMode::SameStep)] {
+            let finals = mode == AutoresetMode::SameStep;
+            let n = 100;
+            let mut env = BatchEnv::new(config(), n, 5, mode, threads).unwrap();
+            for k in 0..7 {
+                env.step(&actions(n, k)).unwrap(); // some episodes ended, some under way
+            }
+            let twin = env.clone();
+            let before = env.snapshot();
+            for stop_at in 1..=3 {
+                let mut calls = 0;
+                let mut c = OutputColumns::zeroed(n, finals).unwrap();
+                let r = env.step_segments(&actions(n, 7), &mut c, 32, &mut || {
+                    calls += 1;
+                    calls < stop_at
+                });
+                assert!(matches!(r, Err(RmpError::Interrupted)), "{r:?}");
+                assert_eq!(env.snapshot(), before, "stopped after {stop_at} segments");
+            }
+            // From there the batch steps as one that was never stopped, in one piece or in
+            // segments (whose saved copies are then stale), and a later stop puts back the
+            // step it stopped.
+            let mut twin = twin;
+            for k in 7..20 {
+                let a = actions(n, k);
+                let mut c = OutputColumns::zeroed(n, finals).unwrap();
+                if k % 2 == 0 {
+                    env.step_segments(&a, &mut c, 32, &mut || true).unwrap();
+                } else {
+                    c = env.step_columns(&a, finals).unwrap();
+                }
+                assert_eq!(c, twin.step_columns(&a, finals).unwrap());
+                let before = env.snapshot();
+                let mut c = OutputColumns::zeroed(n, finals).unwrap();
+                let mut calls = 0;
+                let r = env.step_segments(&actions(n, 99), &mut c, 32, &mut || {
+                    calls += 1;
+                    calls < 1 + k % 3
+                });
+                assert!(matches!(r, Err(RmpError::Interrupted)));
+                assert_eq!(env.snapshot(), before, "step {k}");
+            }
+            assert_eq!(env.snapshot(), twin.snapshot());
+        }
+    }
+
+    #[test]
+    fn only_long_steps_are_segmented() {
+        let long = EnvConfig { substeps: bounds::MAX_SUBSTEPS, ..EnvConfig::default() };
+        let batch =
+            |config, n, threads| BatchEnv::new(config, n, 0, AutoresetMode::NextStep, threads).unwrap();
+        // The default task's steps at the sizes of training: one piece.
+        assert_eq!(batch(EnvConfig::default(), 65_536, 1).segment_envs(), None);
+        assert_eq!(batch(EnvConfig::default(), 65_536, 2).segment_envs(), None);
+        // At the bounds of the issue: 8192 envs × 10 000 substeps, 128 envs a segment on
+        // one thread (1.28e6 integrator steps), 224 on two (whole runs of 32 envs).
+        assert_eq!(batch(long, 8192, 1).segment_envs(), Some(128));
+        assert_eq!(batch(long, 8192, 2).segment_envs(), Some(224));
+        // A single env, even at the most substeps, is one piece.
+        assert_eq!(batch(long, 1, 1).segment_envs(), None);
+        // The public entry stops such a step between two segments; a short one never asks.
+        let mut env = batch(long, 256, 1);
+        let before = env.snapshot();
+        let r = env.step_columns_interruptible(&[0.0; 256 * ACT_DIM], false, &mut || false);
+        assert!(matches!(r, Err(RmpError::Interrupted)));
+        assert_eq!(env.snapshot(), before);
+        let mut env = batch(EnvConfig::default(), 256, 1);
+        env.step_columns_interruptible(&[0.0; 256 * ACT_DIM], false, &mut || panic!("asked")).unwrap();
+        // Bad actions are refused before anything is stepped or asked.
+        let mut env = batch(long, 256, 1);
+        let before = env.snapshot();
+        let r = env.step_columns_interruptible(&[f32::NAN; 256 * ACT_DIM], false, &mut || panic!("asked"));
+        assert!(matches!(r, Err(RmpError::Invalid { .. })));
+        assert_eq!(env.snapshot(), before);
     }
 }

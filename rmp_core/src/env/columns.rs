@@ -206,19 +206,6 @@ impl OutputColumns {
             }),
         }
     }
-
-    /// The columns split into consecutive runs of `run` envs (the last may be shorter).
-    pub(crate) fn chunks_mut(&mut self, run: usize) -> Vec<ColumnsMut<'_>> {
-        let mut rest = self.as_mut();
-        let mut chunks = Vec::with_capacity(rest.len().div_ceil(run));
-        while rest.len() > run {
-            let (head, tail) = rest.split_at(run);
-            chunks.push(head);
-            rest = tail;
-        }
-        chunks.push(rest);
-        chunks
-    }
 }
 
 pub(crate) struct FinalsMut<'a> {
@@ -238,11 +225,25 @@ pub(crate) struct ColumnsMut<'a> {
 }
 
 impl<'a> ColumnsMut<'a> {
-    fn len(&self) -> usize {
+    pub(crate) fn len(&self) -> usize {
         self.reward.len()
     }
 
-    fn split_at(self, k: usize) -> (Self, Self) {
+    /// These columns split into consecutive runs of `run` envs (the last may be shorter).
+    pub(crate) fn into_chunks(self, run: usize) -> Vec<Self> {
+        let mut rest = self;
+        let mut chunks = Vec::with_capacity(rest.len().div_ceil(run));
+        while rest.len() > run {
+            let (head, tail) = rest.split_at(run);
+            chunks.push(head);
+            rest = tail;
+        }
+        chunks.push(rest);
+        chunks
+    }
+
+    /// The first `k` envs' columns and the rest's.
+    pub(crate) fn split_at(self, k: usize) -> (Self, Self) {
         let (o0, o1) = self.obs.split_at_mut(k * OBS_DIM);
         let (r0, r1) = self.reward.split_at_mut(k);
         let (m0, m1) = self.terminated.split_at_mut(k);

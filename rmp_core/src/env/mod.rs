@@ -29,7 +29,7 @@ pub use action::{
     action_to_input, action_to_input_within, applied_action, applied_action_within, episode_limits,
     expert_actions, input_to_action, input_to_action_within,
 };
-pub use batch::BatchEnv;
+pub use batch::{BatchEnv, SEGMENT_WORK};
 pub use columns::{Column, FinalColumns, InfoColumns, OutputColumns};
 pub use episode::AutoresetMode;
 pub use kernel::Kernel;

@@ -22,6 +22,7 @@ __all__ = [
     "MAX_SUBSTEPS",
     "MAX_THREADS",
     "OBS_DIM",
+    "SEGMENT_WORK",
     "STATE_LEN",
     "STATE_SHAPES",
     "STATE_SLICES",
@@ -75,6 +76,10 @@ MAX_THREADS: int
 """Most worker threads of a batch step (256)."""
 MAX_SUBSTEPS: int
 """Most integrator steps per control step or per ``step`` call (10 000)."""
+SEGMENT_WORK: int
+"""Integrator steps (envs × ``substeps``) per worker thread between two looks for Ctrl-C
+in a long ``BatchEnv.step`` (2**20, about 0.3 s of one core); a step with no more runs in
+one piece."""
 __version__: str
 """Version of the compiled crate."""
 
@@ -221,7 +226,12 @@ class BatchEnv:
     ]:
         """Step every env with its row of ``actions`` (``N × 7`` float32): returns
         ``(obs, reward, terminated, truncated, info)``; same-step mode adds
-        ``has_final``, ``final_obs`` and ``final_info`` to ``info``."""
+        ``has_final``, ``final_obs`` and ``final_info`` to ``info``.
+
+        A step of more than ``SEGMENT_WORK`` integrator steps (``N × substeps``) per
+        worker thread runs in segments of envs and looks for Ctrl-C between them: it
+        raises ``KeyboardInterrupt`` within one segment and leaves every env (states,
+        generators, counters, last outputs) as it was before the step."""
 
     def states(self) -> NDArray[np.float64]:
         """The current states, ``N × 32`` float64."""
