@@ -1,8 +1,12 @@
 """Bad-input audit: every class of input a user can pass, tried many times, each case
 judged by what the process did with it.
 
-    python -m benchmarks.audit            # ≈ 2 min here; writes results/audit.md
+    python -m benchmarks.audit            # a few minutes here; writes results/audit.md
     python -m benchmarks.audit --cases 50 # a quick look
+
+The before/after table of ``results/audit.md``: the same script, first with an earlier
+build's ``rmp_gym`` installed, ``--label c508a01 --json results/audit_before.json``, then
+with this tree's, ``--before results/audit_before.json``.
 
 Cases run in worker processes (one per class), so a crash or a hang costs one case, not
 the audit: a worker that dies is counted as a **crash** on the case it was running and
@@ -26,6 +30,7 @@ longer than 10⁵ steps is shortened: Ctrl-C within such runs is `tests/test_rel
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
 import queue
 import re
@@ -72,6 +77,11 @@ ARTEFACT_KINDS = [
     "net_arch",
     "oversized",
 ]
+# The shipped policy whose files the `artefacts` class mutates.
+ARTEFACT_POLICY = "ppo_fast"
+# The inflated size of the `oversized` entry: past `artifacts.MAX_ENTRY_BYTES` (256 MiB),
+# and the same file for a build that has no such bound (the before run).
+OVERSIZED_BYTES = (256 << 20) + (16 << 20)
 FIELD = re.compile(r"^[A-Za-z_]\w*(\.\w+|\[\d+\])*(:|\s|=|$)")
 
 
@@ -247,8 +257,6 @@ def run(cls: str, c: dict[str, Any]) -> str:
             valid = isinstance(n, int) and not isinstance(n, bool)
             return "accepted" if valid and v.num_envs == n else "silent nonsense"
         if cls == "snapshots":
-            import json
-
             core = _rmp_gym.BatchEnv(None, 3, 0, "same_step", 1)
             core.step(np.zeros((3, 7), np.float32))
             snap = _edit_json(json.loads(core.snapshot()), c["where"], c["value"])
@@ -381,7 +389,6 @@ def _artefacts(c: dict[str, Any]) -> str:
     ``policies.load`` (digests) and ``artifacts.load_policy``/``load_normalization`` (a
     user's own files): an unchanged copy loads; a changed one is a ``ValueError`` that
     names the file, or loads only where the change leaves every checked value valid."""
-    import json
     import shutil
     import tempfile
     import zipfile
@@ -390,7 +397,7 @@ def _artefacts(c: dict[str, Any]) -> str:
     from rmp_gym import artifacts, policies
     from rmp_gym.envs.base import spaces_for
 
-    name = "ppo_fast"
+    name = ARTEFACT_POLICY
     tmp = Path(tempfile.mkdtemp())
     src = policies.POLICY_DIR
     for f in src.iterdir():
@@ -431,7 +438,8 @@ def _artefacts(c: dict[str, Any]) -> str:
                     )
                 if kind == "oversized" and e == "data":
                     with zout.open("data", "w", force_zip64=True) as stream:
-                        for _ in range(artifacts.MAX_ENTRY_BYTES // (1 << 24) + 1):
+                        bound = getattr(artifacts, "MAX_ENTRY_BYTES", 0) + (16 << 20)
+                        for _ in range(max(OVERSIZED_BYTES, bound) // (1 << 24)):
                             stream.write(b" " * (1 << 24))
                     continue
                 zout.writestr(e, blob)
@@ -491,24 +499,37 @@ def _limit_memory(extra: int) -> None:
     resource.setrlimit(resource.RLIMIT_AS, (mapped + extra, mapped + extra))
 
 
+def _warm_up(cls: str) -> None:
+    """What the first case of a kind would pay once, paid before any case: every module a
+    case imports, and for ``artefacts`` one policy built (SB3's first policy imports
+    ``torch._dynamo`` through its optimiser: 13 s of one core here, where no ``.pyc`` is
+    written). Without it, a restarted worker whose first case built no policy charged
+    that to a later case, whose ``--timeout`` a loaded machine then missed: a hang that was
+    an import."""
+    import gymnasium  # noqa: F401
+    import stable_baselines3  # noqa: F401
+    import torch  # noqa: F401
+
+    import rmp_gym
+    from rmp_gym.sb3 import RMPVecEnv  # noqa: F401
+
+    if cls == "artefacts":
+        rmp_gym.policies.load(ARTEFACT_POLICY)(np.zeros(32, np.float32))
+
+
 def _worker(cls: str, jobs: Any, results: Any) -> None:
     import warnings
 
     warnings.simplefilter("ignore")
+    _warm_up(cls)  # within the start-up allowance, and before the memory limit
     if cls in LIMITED:
-        import gymnasium  # noqa: F401  # everything a case needs, loaded before the limit
-        import stable_baselines3  # noqa: F401
-        import torch  # noqa: F401
-
-        import rmp_gym  # noqa: F401
-
         _limit_memory(LIMITED[cls])
     while (job := jobs.get()) is not None:
         results.put((job[0], run(cls, job[1])))
 
 
 def audit_class(
-    cls: str, cases: list[dict[str, Any]], timeout: float, startup: float = 120.0
+    cls: str, cases: list[dict[str, Any]], timeout: float, startup: float = 300.0
 ) -> Counter[str]:
     ctx = mp.get_context("spawn")
     counts: Counter[str] = Counter()
@@ -538,6 +559,17 @@ def audit_class(
     return counts
 
 
+def _table(rows: list[tuple[str, int, Counter[str]]]) -> list[str]:
+    total: Counter[str] = sum((c for *_, c in rows), Counter())
+    lines = [
+        "| class | cases | " + " | ".join(OUTCOMES) + " |",
+        "|" + "---|" * (len(OUTCOMES) + 2),
+    ]
+    for cls, n, counts in [*rows, ("**all**", sum(n for _, n, _ in rows), total)]:
+        lines.append(f"| {cls} | {n} | " + " | ".join(str(counts[o]) for o in OUTCOMES) + " |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--cases", type=int, default=250, help="cases per class")
@@ -545,6 +577,12 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--timeout", type=float, default=20.0, help="seconds before a case is a hang")
     p.add_argument("--out", default="results/audit.md")
     p.add_argument("--classes", nargs="+", default=CLASSES, choices=CLASSES, help="a subset")
+    p.add_argument("--label", default="this tree", help="the build audited, for --json")
+    p.add_argument("--json", help="also write this run's counts here (for --before)")
+    p.add_argument(
+        "--before",
+        help="the --json of a run on an earlier build: its table goes under this one's",
+    )
     args = p.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     rows = []
@@ -556,20 +594,42 @@ def main(argv: list[str] | None = None) -> None:
         counts = audit_class(cls, cases, args.timeout)
         rows.append((cls, args.cases, counts))
         print(cls, dict(counts), flush=True)
-    total: Counter[str] = sum((c for *_, c in rows), Counter())
-    head = "| class | cases | " + " | ".join(OUTCOMES) + " |"
     subset = "" if args.classes == CLASSES else " --classes " + " ".join(map(repr, args.classes))
+    command = (
+        f"python -m benchmarks.audit --cases {args.cases} --seed {args.seed} "
+        f"--timeout {args.timeout:g}{subset}"
+    )
+    seconds = time.perf_counter() - t0
     lines = [
         "# Bad-input audit",
         "",
-        f"`python -m benchmarks.audit --cases {args.cases} --seed {args.seed}{subset}` "
-        f"({time.perf_counter() - t0:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
+        f"`{command}` ({seconds:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
         "",
-        head,
-        "|" + "---|" * (len(OUTCOMES) + 2),
+        *_table(rows),
     ]
-    for cls, n, counts in [*rows, ("**all**", args.cases * len(rows), total)]:
-        lines.append(f"| {cls} | {n} | " + " | ".join(str(counts[o]) for o in OUTCOMES) + " |")
+    if args.json:
+        record = {
+            "label": args.label,
+            "command": command,
+            "seconds": round(seconds),
+            "rows": [{"class": c, "cases": n, "counts": dict(k)} for c, n, k in rows],
+        }
+        Path(args.json).write_text(json.dumps(record, indent=1) + "\n")
+    if args.before:
+        before = json.loads(Path(args.before).read_text())
+        old = [(r["class"], r["cases"], Counter(r["counts"])) for r in before["rows"]]
+        lines += [
+            "",
+            f"## Before: {before['label']}",
+            "",
+            f"The same audit (this file's `benchmarks/audit.py`, the same seed and cases) "
+            f"run on the build of `{before['label']}`: `{before['command']}` "
+            f"({before['seconds']} s), saved as `{args.before}` by `--json`. A class that "
+            "calls an API the build lacks counts what that build did (an `AttributeError` "
+            "is an internal error).",
+            "",
+            *_table(old),
+        ]
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
