@@ -600,10 +600,11 @@ def main(argv: list[str] | None = None) -> None:
         f"--timeout {args.timeout:g}{subset}"
     )
     seconds = time.perf_counter() - t0
+    again = f" --before {args.before}" if args.before else ""
     lines = [
         "# Bad-input audit",
         "",
-        f"`{command}` ({seconds:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
+        f"`{command}{again}` ({seconds:.0f} s). Outcomes as defined in `benchmarks/audit.py`.",
         "",
         *_table(rows),
     ]
@@ -622,11 +623,11 @@ def main(argv: list[str] | None = None) -> None:
             "",
             f"## Before: {before['label']}",
             "",
-            f"The same audit (this file's `benchmarks/audit.py`, the same seed and cases) "
-            f"run on the build of `{before['label']}`: `{before['command']}` "
-            f"({before['seconds']} s), saved as `{args.before}` by `--json`. A class that "
-            "calls an API the build lacks counts what that build did (an `AttributeError` "
-            "is an internal error).",
+            "The same audit (the same `benchmarks/audit.py`, seed and cases) run with the "
+            f"`rmp_gym` of `{before['label']}` installed: `{before['command']} --label "
+            f"{before['label']} --json {args.before}` ({before['seconds']} s). Where that "
+            "build lacks an API a case calls, the case counts what the call did there (an "
+            "`AttributeError` is an internal error).",
             "",
             *_table(old),
         ]
