@@ -5,8 +5,8 @@ judged by what the process did with it.
     python -m benchmarks.audit --cases 50 # a quick look
 
 The before/after table of ``results/audit.md``: the same script, first with an earlier
-build's ``rmp_gym`` installed, ``--label c508a01 --json results/audit_before.json``, then
-with this tree's, ``--before results/audit_before.json``.
+build's ``rmp_gym`` installed, ``--label c508a01 --json results/data/audit_before.json``, then
+with this tree's, ``--before results/data/audit_before.json``.
 
 Cases run in worker processes (one per class), so a crash or a hang costs one case, not
 the audit: a worker that dies is counted as a **crash** on the case it was running and
