@@ -11,20 +11,22 @@ CORE = ROOT / "rmp_core" / "src"
 PACKAGE = ROOT / "rmp_gym" / "python" / "rmp_gym"
 
 
-def _rows() -> list[tuple[str, str]]:
+def _rows() -> list[tuple[str, str, str]]:
+    """The layer table's rows: (layer, where, what it holds)."""
     text = (ROOT / "ARCHITECTURE.md").read_text(encoding="utf-8")
     table = text[text.index("| layer | where |") : text.index("The core has no Python")]
-    return [
-        (cells[0], cells[1])
-        for line in table.splitlines()[2:]
-        if (cells := [c.strip() for c in line.strip("|").split("|")]) and len(cells) >= 3
-    ]
+    out = []
+    for line in table.splitlines()[2:]:
+        cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
+        if len(cells) >= 3:
+            out.append((cells[0], cells[1], " | ".join(cells[2:])))
+    return out
 
 
 def _core_layers() -> dict[str, int]:
     """Each core module (a top-level file or folder of ``rmp_core/src``): its layer's row."""
     layers: dict[str, int] = {}
-    for i, (_, where) in enumerate(_rows()):
+    for i, (_, where, _) in enumerate(_rows()):
         if "rmp_core/src" not in where:
             continue
         for name in re.findall(r"([a-z_]+)(?:\.rs|/)`?", where.replace("rmp_core/src/", "")):
@@ -54,18 +56,7 @@ def test_no_core_module_uses_a_layer_below_its_own() -> None:
 
 
 def test_every_python_module_is_named() -> None:
-    (row,) = [where + what for name, where, what in _rows3() if name == "Python package"]
+    (row,) = [where + what for name, where, what in _rows() if name == "Python package"]
     modules = [p.name for p in PACKAGE.glob("*.py")]
     modules += [f"{p.parent.name}/" for p in PACKAGE.glob("*/__init__.py")]
     assert sorted(m for m in modules if f"`{m}`" not in row) == []
-
-
-def _rows3() -> list[tuple[str, str, str]]:
-    text = (ROOT / "ARCHITECTURE.md").read_text(encoding="utf-8")
-    table = text[text.index("| layer | where |") : text.index("The core has no Python")]
-    out = []
-    for line in table.splitlines()[2:]:
-        cells = [c.strip() for c in line.strip().strip("|").split(" | ")]
-        if len(cells) >= 3:
-            out.append((cells[0], cells[1], " | ".join(cells[2:])))
-    return out

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 # One subprocess runner for both reliability files (a hang fails the test at its bound).
-from test_reliability import assert_clean_exit, run_python
+from test_reliability import _set, assert_clean_exit, run_python
 
 import rmp_gym
 from rmp_gym import Theorem1Policy, _rmp_gym, physics, policies
@@ -547,16 +547,6 @@ def _snapshot(mode: str, edit: Any) -> str:
     snap = json.loads(core.snapshot())
     edit(snap)
     return json.dumps(snap)
-
-
-def _set(path: list[Any], value: Any) -> Any:
-    def edit(snap: dict[str, Any]) -> None:
-        node: Any = snap
-        for key in path[:-1]:
-            node = node[key]
-        node[path[-1]] = value
-
-    return edit
 
 
 @pytest.mark.parametrize(

@@ -32,6 +32,13 @@ TRAIN_ONLY = ("algo", "eval_freq", "n_eval_episodes", "checkpoint_freq", "hyperp
 ACTIVATIONS = {"tanh": "nn.Tanh", "relu": "nn.ReLU", "elu": "nn.ELU"}
 
 
+class _Name(str):
+    """A name zoo's ``eval`` resolves (``nn.Tanh``), written as it is."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
 def _python(value: Any) -> str:
     """A value as zoo's ``eval`` of ``policy_kwargs`` reads it."""
     if isinstance(value, dict):
@@ -50,14 +57,9 @@ def zoo_entry(entry: dict[str, Any]) -> dict[str, Any]:
     for key, value in (entry.get("hyperparams") or {}).items():
         if key == "policy_kwargs":
             kw = dict(value)
-            act = kw.get("activation_fn")
-            if isinstance(act, str):
-                kw["activation_fn"] = ACTIVATIONS[act.lower()]
-            text = _python({k: v for k, v in kw.items() if k != "activation_fn"})
-            if "activation_fn" in kw:
-                sep = ", " if text != "dict()" else ""
-                text = text[:-1] + f"{sep}activation_fn={kw['activation_fn']})"
-            out["policy_kwargs"] = text
+            if isinstance(kw.get("activation_fn"), str):
+                kw["activation_fn"] = _Name(ACTIVATIONS[kw["activation_fn"].lower()])
+            out["policy_kwargs"] = _python(kw)
         else:
             out[key] = value
     return out

@@ -50,6 +50,7 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any, Protocol
 
 import numpy as np
@@ -428,7 +429,7 @@ def evaluate(
 
         bar = tqdm(total=len(names) * len(pols) * episodes, unit="episode")
     elif callable(progress):
-        bar = type("Bar", (), {"update": staticmethod(progress)})()
+        bar = SimpleNamespace(update=progress)
     rows = Table()
     try:
         for c in names:
