@@ -26,6 +26,7 @@ pub mod lanes;
 pub mod math;
 pub mod model;
 pub mod names;
+mod pool;
 pub mod scenario;
 mod serde_repr;
 

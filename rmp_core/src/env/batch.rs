@@ -18,6 +18,7 @@ use crate::env::reward::{RewardTerms, Termination};
 use crate::env::spec::{ActionLimits, EnvConfig};
 use crate::error::{self, Result, RmpError};
 use crate::model::{Params, State};
+use crate::pool::{WorkerPool, check_threads};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -32,22 +33,12 @@ const _: () = assert!((PARALLEL_MIN_ENVS / 2).is_multiple_of(LANES));
 /// 0.3 s of one core. A step with no more than this per thread runs in one piece.
 pub const SEGMENT_WORK: u64 = 1 << 20;
 
-/// The worker threads of a batch, and the process that started them. A child of
-/// `fork` inherits the pool but not its threads: it must start its own, or its first
-/// parallel step would wait forever for workers that do not exist.
-#[derive(Debug)]
-struct Pool {
-    pid: u32,
-    pool: rayon::ThreadPool,
-}
-
 /// `N` RMPs stepped together.
 #[derive(Debug)]
 pub struct BatchEnv {
     config: EnvConfig,
     autoreset: AutoresetMode,
-    threads: usize,
-    pool: Option<Pool>,
+    pool: WorkerPool,
     kernel: Kernel,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
@@ -84,10 +75,6 @@ struct Snapshot {
     threads: usize,
     slots: Vec<Slot>,
     outputs: Vec<EnvOutput>,
-}
-
-fn check_threads(threads: usize) -> Result<()> {
-    error::count_in("threads", threads as u64, 1, bounds::MAX_THREADS as u64)
 }
 
 impl Snapshot {
@@ -234,13 +221,12 @@ impl BatchEnv {
     ) -> Result<Self> {
         config.validate()?;
         error::count_in("num_envs", num_envs as u64, 1, bounds::MAX_ENVS as u64)?;
-        check_threads(threads)?;
+        let pool = WorkerPool::new(threads)?;
         let slot = Slot::new(&config, seed);
         let mut env = Self {
             config,
             autoreset,
-            threads,
-            pool: None,
+            pool,
             kernel: Kernel::best(),
             slots: error::try_vec("num_envs", num_envs, slot)?,
             outputs: error::try_vec("num_envs", num_envs, EnvOutput::default())?,
@@ -268,41 +254,16 @@ impl BatchEnv {
 
     /// Worker threads a step may use.
     pub fn threads(&self) -> usize {
-        self.threads
+        self.pool.threads()
     }
 
     /// Change the number of worker threads, 1 to [`bounds::MAX_THREADS`] (results do not
     /// depend on it); an error, changing nothing, outside that range.
     pub fn set_threads(&mut self, threads: usize) -> Result<()> {
-        check_threads(threads)?;
-        if threads != self.threads {
-            self.threads = threads;
-            self.pool = None;
+        if threads != self.pool.threads() {
+            self.pool = WorkerPool::new(threads)?;
         }
         Ok(())
-    }
-
-    /// The worker pool of this process, started if there is none yet, or if the one
-    /// there was started by the parent of a `fork` (its threads are not in this process).
-    fn pool(&mut self) -> Result<&rayon::ThreadPool> {
-        let pid = std::process::id();
-        if let Some(inherited) = self.pool.take_if(|p| p.pid != pid) {
-            // Dropping it would wake workers that are not there: keep the parent's copy
-            // of its memory instead (once per fork).
-            std::mem::forget(inherited);
-        }
-        if self.pool.is_none() {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(self.threads)
-                .thread_name(|i| format!("rmp-step-{i}"))
-                .build()
-                .map_err(|e| RmpError::Invalid {
-                    field: "threads".into(),
-                    why: format!("cannot start {} worker threads: {e}", self.threads),
-                })?;
-            self.pool = Some(Pool { pid, pool });
-        }
-        Ok(&self.pool.as_ref().expect("just set").pool)
     }
 
     /// The kernel that integrates a step ([`Kernel::best`] unless set).
@@ -489,14 +450,14 @@ impl BatchEnv {
 
     /// Whether a step runs on the worker threads (else on the caller's alone).
     fn parallel(&self) -> bool {
-        self.threads > 1 && self.slots.len() >= PARALLEL_MIN_ENVS
+        self.pool.threads() > 1 && self.slots.len() >= PARALLEL_MIN_ENVS
     }
 
     /// The envs of one segment of an interruptible step: [`SEGMENT_WORK`] integrator steps
     /// per worker thread, rounded up to whole runs of a parallel step; `None` where the
     /// whole batch is one segment.
     fn segment_envs(&self) -> Option<usize> {
-        let workers = if self.parallel() { self.threads as u64 } else { 1 };
+        let workers = if self.parallel() { self.pool.threads() as u64 } else { 1 };
         let per_env = u64::from(self.config.substeps);
         let run = (PARALLEL_MIN_ENVS / 2) as u64;
         let envs = (SEGMENT_WORK * workers).div_ceil(per_env).div_ceil(run) * run;
@@ -567,16 +528,13 @@ impl BatchEnv {
     fn step_range(&mut self, start: usize, actions: &[f32], out: Out<'_>) -> Result<()> {
         let end = start + actions.len() / ACT_DIM;
         let parallel = self.parallel();
-        if parallel {
-            self.pool()?;
-        }
+        let pool = if parallel { Some(self.pool.get()?) } else { None };
         let (config, mode, kernel) = (&self.config, self.autoreset, self.kernel);
         let (slots, outputs) = (&mut self.slots[start..end], &mut self.outputs[start..end]);
         // Runs of PARALLEL_MIN_ENVS / 2 envs (a multiple of LANES); which thread steps
         // an env changes nothing in its result.
         let run = PARALLEL_MIN_ENVS / 2;
-        if parallel {
-            let pool = &self.pool.as_ref().expect("started above").pool;
+        if let Some(pool) = pool {
             let runs = slots
                 .par_chunks_mut(run)
                 .zip(outputs.par_chunks_mut(run))
@@ -639,7 +597,7 @@ impl BatchEnv {
         serde_json::to_string(&Snapshot {
             config: self.config,
             autoreset: self.autoreset,
-            threads: self.threads,
+            threads: self.pool.threads(),
             slots: self.slots.clone(),
             outputs: self.outputs.clone(),
         })
@@ -658,8 +616,7 @@ impl BatchEnv {
         Ok(Self {
             config: s.config,
             autoreset: s.autoreset,
-            threads: s.threads,
-            pool: None,
+            pool: WorkerPool::new(s.threads)?,
             kernel: Kernel::best(),
             slots: s.slots,
             outputs: s.outputs,
@@ -695,8 +652,7 @@ impl Clone for BatchEnv {
         Self {
             config: self.config,
             autoreset: self.autoreset,
-            threads: self.threads,
-            pool: None,
+            pool: self.pool.clone(),
             kernel: self.kernel,
             slots: self.slots.clone(),
             outputs: self.outputs.clone(),

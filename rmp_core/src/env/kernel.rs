@@ -212,17 +212,60 @@ fn step_run_with(
     }
 }
 
-/// [`Kernel::LanesAvx2`]: the code of [`Kernel::Lanes`], compiled for AVX2.
+/// Work that a kernel compiles: [`Compiled::run`] in lanes (`lanes = true`) or one at a
+/// time. Its `run` must be `#[inline(always)]`, so that [`run_compiled`] compiles it, and
+/// everything it inlines, for AVX2 where the kernel is [`Kernel::LanesAvx2`]. (A closure
+/// would not do: its call goes through a shim that is not inlined.)
+pub(crate) trait Compiled {
+    /// What the work returns.
+    type Output;
+    /// Do the work.
+    fn run(self, lanes: bool) -> Self::Output;
+}
+
+/// Run `work` with `kernel`. The batch step and the planner's rollouts ([`crate::mpc`])
+/// both go through here.
+#[inline(always)]
+pub(crate) fn run_compiled<W: Compiled>(kernel: Kernel, work: W) -> W::Output {
+    match kernel {
+        Kernel::Scalar => work.run(false),
+        #[cfg(target_arch = "x86_64")]
+        Kernel::LanesAvx2 if Kernel::LanesAvx2.is_supported() => {
+            // The one unsafe call of the crate: a function compiled for AVX2 may only run
+            // on a CPU that has it.
+            #[allow(unsafe_code)]
+            // SAFETY: `is_supported` has just checked that this CPU has AVX2 and FMA.
+            unsafe {
+                in_avx2(work)
+            }
+        }
+        // Callers refuse an unsupported kernel, so this arm serves `Lanes` alone.
+        Kernel::Lanes | Kernel::LanesAvx2 => work.run(true),
+    }
+}
+
+/// [`Compiled::run`] in lanes, compiled for AVX2 with everything it inlines.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn step_run_avx2(
-    config: &EnvConfig,
+fn in_avx2<W: Compiled>(work: W) -> W::Output {
+    work.run(true)
+}
+
+/// A run of consecutive envs to step ([`step_run_with`]).
+struct StepRun<'a> {
+    config: &'a EnvConfig,
     mode: AutoresetMode,
-    slots: &mut [Slot],
-    actions: &[f32],
-    outs: &mut [EnvOutput],
-) {
-    step_run_with(config, mode, slots, actions, outs, true)
+    slots: &'a mut [Slot],
+    actions: &'a [f32],
+    outs: &'a mut [EnvOutput],
+}
+
+impl Compiled for StepRun<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run(self, lanes: bool) {
+        step_run_with(self.config, self.mode, self.slots, self.actions, self.outs, lanes)
+    }
 }
 
 /// Step a run of consecutive envs with `kernel`.
@@ -234,19 +277,5 @@ pub(crate) fn step_run(
     actions: &[f32],
     outs: &mut [EnvOutput],
 ) {
-    match kernel {
-        Kernel::Scalar => step_run_with(config, mode, slots, actions, outs, false),
-        #[cfg(target_arch = "x86_64")]
-        Kernel::LanesAvx2 if Kernel::LanesAvx2.is_supported() => {
-            // The one unsafe call of the crate: a function compiled for AVX2 may only run
-            // on a CPU that has it.
-            #[allow(unsafe_code)]
-            // SAFETY: `is_supported` has just checked that this CPU has AVX2 and FMA.
-            unsafe {
-                step_run_avx2(config, mode, slots, actions, outs)
-            }
-        }
-        // `set_kernel` refuses an unsupported kernel, so this arm serves `Lanes` alone.
-        Kernel::Lanes | Kernel::LanesAvx2 => step_run_with(config, mode, slots, actions, outs, true),
-    }
+    run_compiled(kernel, StepRun { config, mode, slots, actions, outs })
 }
