@@ -12,6 +12,9 @@
 //! | [`MIN_DT`] | 1 µs control period | no controller runs faster than 1 MHz; at it, even [`MAX_SUBSTEPS`] integrator steps of 10⁻¹⁰ s still advance an `f64` time of up to 4·10⁵ s, and `render_fps = 1/dt` is finite |
 //! | [`MAX_STEPS_PER_CALL`] | 10⁹ integrator steps in one `closed_loop` | about 15 min on one core; Ctrl-C works throughout |
 //! | [`MAX_RECORDS`] | 10⁷ recorded samples in one `closed_loop` | ≈ 3.4 GB of output arrays |
+//! | [`MAX_HORIZON`] | 10⁴ control steps in an MPPI rollout | 200 s at the default `dt`, far past any balance horizon |
+//! | [`MAX_SAMPLES`] | 2¹⁶ sampled sequences per MPPI control step | 256 times the engine's real-time stretch (1024) |
+//! | [`MAX_PLAN_STEPS`] | 2²² rollout steps (samples × horizon) per env and MPPI control step | ≈ 117 MB of sampled actions; about 2 s of one core at 2 substeps; Ctrl-C works throughout |
 //!
 //! Physical magnitudes are bounded too, far beyond any robot, so that no product in
 //! the equations of motion, the energy or Theorem 1's law can overflow at a state
@@ -46,6 +49,15 @@ pub const MAX_STEPS_PER_CALL: f64 = 1e9;
 
 /// Most recorded samples of one closed-loop run (`duration / record_every + 1`).
 pub const MAX_RECORDS: f64 = 1e7;
+
+/// Most control steps of an MPPI rollout ([`crate::mpc::MppiSettings::horizon`]).
+pub const MAX_HORIZON: u32 = 10_000;
+
+/// Most sampled sequences of an MPPI control step ([`crate::mpc::MppiSettings::samples`]).
+pub const MAX_SAMPLES: u32 = 1 << 16;
+
+/// Most rollout steps (samples × horizon) per env and MPPI control step.
+pub const MAX_PLAN_STEPS: u64 = 1 << 22;
 
 /// Largest mass (kg): `m_L` and each `m_p`.
 pub const MAX_MASS: f64 = 1e6;

@@ -10,6 +10,7 @@
 //! * [`analysis`]: equilibria and linearisation (Proposition 2);
 //! * [`scenario`]: the simulation of Section 5;
 //! * [`env`](mod@env): a batched reinforcement-learning environment, `RMPBalance-v0`;
+//! * [`mpc`]: sampling model-predictive control (MPPI) on the env's nominal model;
 //! * [`bounds`]: the upper bound of every size and count a caller can ask for;
 //! * [`names`]: the string names of the enums (serde's, one mechanism for all).
 //!
@@ -25,6 +26,7 @@ pub mod integrator;
 pub mod lanes;
 pub mod math;
 pub mod model;
+pub mod mpc;
 pub mod names;
 mod pool;
 pub mod scenario;
