@@ -11,6 +11,7 @@ mod env;
 mod errors;
 mod gate;
 mod mlp;
+mod mpc;
 mod outputs;
 mod physics;
 mod pyserde;
@@ -51,6 +52,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyBatchEnv>()?;
     m.add_class::<physics::Theorem1Expert>()?;
     m.add_class::<mlp::MlpActor>()?;
+    m.add_class::<mpc::PyMppi>()?;
     m.add("OBS_DIM", rmp_core::env::OBS_DIM)?;
     m.add("ACT_DIM", rmp_core::env::ACT_DIM)?;
     m.add("STATE_LEN", convert::STATE_LEN)?;
@@ -61,6 +63,9 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", rmp_core::bounds::MAX_THREADS)?;
     m.add("MAX_SUBSTEPS", rmp_core::bounds::MAX_SUBSTEPS)?;
     m.add("SEGMENT_WORK", rmp_core::env::SEGMENT_WORK)?;
+    m.add("MAX_HORIZON", rmp_core::bounds::MAX_HORIZON)?;
+    m.add("MAX_SAMPLES", rmp_core::bounds::MAX_SAMPLES)?;
+    m.add("MAX_PLAN_STEPS", rmp_core::bounds::MAX_PLAN_STEPS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(physics::validate_state, m)?)?;
     m.add_function(wrap_pyfunction!(physics::observation_bounds, m)?)?;

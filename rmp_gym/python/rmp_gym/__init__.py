@@ -34,6 +34,7 @@ from rmp_gym.config import (
 from rmp_gym.envs import RMPBalanceEnv, RMPBalanceVectorEnv, RMPSwingUpEnv, RMPSwingUpVectorEnv
 from rmp_gym.experts import Theorem1Policy
 from rmp_gym.lqr import LQRPolicy
+from rmp_gym.mppi import MPPIPolicy
 from rmp_gym.physics import actions_to_inputs
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "EnvConfig",
     "Gains",
     "LQRPolicy",
+    "MPPIPolicy",
     "Params",
     "RMPBalanceEnv",
     "RMPBalanceVectorEnv",

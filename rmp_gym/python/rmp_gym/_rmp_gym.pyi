@@ -19,6 +19,9 @@ __all__ = [
     "ACT_DIM",
     "INFO_KEYS",
     "MAX_ENVS",
+    "MAX_HORIZON",
+    "MAX_PLAN_STEPS",
+    "MAX_SAMPLES",
     "MAX_SUBSTEPS",
     "MAX_THREADS",
     "OBS_DIM",
@@ -30,6 +33,7 @@ __all__ = [
     "EnvConfig",
     "Gains",
     "MlpActor",
+    "Mppi",
     "Params",
     "Targets",
     "Theorem1Expert",
@@ -75,6 +79,9 @@ MAX_ENVS: int
 MAX_THREADS: int
 """Most worker threads of a batch step (256)."""
 MAX_SUBSTEPS: int
+MAX_HORIZON: int
+MAX_SAMPLES: int
+MAX_PLAN_STEPS: int
 """Most integrator steps per control step or per ``step`` call (10 000)."""
 SEGMENT_WORK: int
 """Integrator steps (envs × ``substeps``) per worker thread between two looks for Ctrl-C
@@ -385,6 +392,38 @@ class MlpActor:
     def actions(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """Actions (``N × outputs``, clipped to ``[-1, 1]``) for observations
         (``N × inputs``)."""
+
+class Mppi:
+    """MPPI planners for ``num_envs`` envs of one task (``rmp_core::mpc``)."""
+
+    def __new__(
+        cls,
+        config: _ConfigLike = None,
+        settings: Mapping[str, Any] | None = None,
+        num_envs: int = 1,
+        seed: int = 0,
+        threads: int = 1,
+        terminal: NDArray[np.float64] | None = None,
+        feedback: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
+    ) -> Mppi: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def settings(self) -> dict[str, Any]: ...
+    @property
+    def kernel(self) -> str: ...
+    @kernel.setter
+    def kernel(self, name: str) -> None: ...
+    def mean(self, index: int) -> NDArray[np.float32]:
+        """Env ``index``'s mean sequence (``horizon × 7``)."""
+    def reset(
+        self, seeds: Sequence[int | None] | None = None, mask: NDArray[np.bool_] | None = None
+    ) -> None:
+        """Begin new episodes where ``mask`` holds (all if ``None``)."""
+    def plan(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
+        """One control step: actions (``N × 7``) for observations (``N × 32``)."""
 
 def com(state: NDArray[np.float64], params: _ParamsLike = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (3 values)."""

@@ -198,6 +198,9 @@ class LQRPolicy:
         ``None``: the reward's.
 
     Attributes: ``config`` (the task), ``q``, ``r``, ``gain`` (``K``, 7 × 20),
+    ``value_matrix`` (``M = (VᵀΠ)ᵀ P (VᵀΠ)``, 20 × 20: the cost-to-go ``δxᵀ M δx`` of a
+    deviation, in the reward's units per control step summed over the future; the
+    terminal cost of :class:`rmp_gym.MPPIPolicy`),
     ``u_e`` (7), ``a_d``, ``b_d`` (the discrete model), ``basis`` (``V``) and
     ``closed_loop_eigenvalues`` (of ``A_c − B_c K_c``, inside the unit circle).
     """
@@ -256,6 +259,10 @@ class LQRPolicy:
         if not np.all(np.abs(self.closed_loop_eigenvalues) < 1):
             raise ValueError("q, r: the Riccati gain does not stabilise the linearisation")
         self.gain = k_c @ v.T @ proj
+        # The cost-to-go of the deviation δx: zᵀ P z with z = Vᵀ Π δx (symmetrised).
+        to_c = v.T @ proj
+        m_full = to_c.T @ p_c @ to_c
+        self.value_matrix = 0.5 * (m_full + m_full.T)
         self.u_e, self.a_d, self.b_d, self.basis = u_e, a_d, b_d, v
         lim = cfg["action"]
         f0, f1 = lim["f_l"]
