@@ -3,10 +3,10 @@
     python -m benchmarks.controller_cost              # N = 1 and 256, 7 interleaved repeats
     python -m benchmarks.controller_cost --repeats 3  # a quick look
 
-For each controller (Theorem 1 with the paper's and the robust gains, LQR, and the shipped
-learned policies, each evaluated as the benchmark evaluates it: deterministic actions on
-raw observations) it times ``predict`` on a batch of ``N`` observations of the benchmark's
-envs, and the vector env's ``step`` for scale. The repeats are interleaved (each repeat
+For each controller (Theorem 1 with the paper's and the robust gains, LQR, MPPI with its
+defaults on one thread, and the shipped learned policies, each evaluated as the benchmark
+evaluates it: deterministic actions on raw observations) it times ``predict`` on a batch
+of ``N`` observations of the benchmark's envs, and the vector env's ``step`` for scale. The repeats are interleaved (each repeat
 times every row in turn), so load from other jobs falls on all rows alike; the table gives
 medians, and the ratio to the env step is the median of per-repeat ratios.
 Writes ``results/controller_cost.md``.
@@ -39,6 +39,8 @@ def controllers(env: Any) -> dict[str, Callable[[np.ndarray], Any]]:
             env, gains=policies.theorem1_robust_gains()
         ).predict,
         "lqr": rmp_gym.LQRPolicy(env).predict,
+        # K = 256 sequences of H = 25 steps rolled out per row (one thread).
+        "mppi": rmp_gym.MPPIPolicy(env).predict,
     }
     for name in ("ppo_fast", "ppo_residual"):
         if name in policies.available():

@@ -29,6 +29,7 @@ def _margin(p: float, n: int) -> float:
 @pytest.mark.slow
 def test_benchmark_end_to_end_is_reproducible(tmp_path):
     args = ["--episodes", "3", "--envelope", "0", "2", "--envelope-episodes", "2"]
+    args += ["--planner-episodes", "1"]
     rows_a = benchmark.main([*args, "--out", str(tmp_path / "a")])
     rows_b = benchmark.main([*args, "--out", str(tmp_path / "b"), "--no-plots"])
     assert rows_a == rows_b, "same seeds must give the same table"
@@ -42,10 +43,17 @@ def test_benchmark_end_to_end_is_reproducible(tmp_path):
     swing = {r["policy"] for r in rows_a if r["condition"] in benchmark.SWINGUP_CONDITIONS}
     assert {"theorem1_paper", "zero"} <= policies
     assert {"theorem1_swingup", "lqr_swingup", "zero"} <= swing
-    # 3 episodes per randomised condition, 1 from the paper's start, for every policy
-    assert len(eps) == len(policies) * (3 * (len(benchmark.CONDITIONS) - 1) + 1) + len(
-        swing
-    ) * 3 * len(benchmark.SWINGUP_CONDITIONS)
+    assert set(benchmark.PLANNERS) <= policies
+    # 3 episodes per randomised condition (a planner: 1), 1 from the paper's start, for
+    # every policy
+    planners = len(benchmark.PLANNERS)
+    per_policy = 3 * (len(benchmark.CONDITIONS) - 1) + 1
+    assert len(eps) == (len(policies) - planners) * per_policy + planners * len(
+        benchmark.CONDITIONS
+    ) + len(swing) * 3 * len(benchmark.SWINGUP_CONDITIONS)
+    with open(tmp_path / "a" / "benchmark.csv") as f:
+        envelope = {r["policy"] for r in csv.DictReader(f) if r["condition"].startswith("push ")}
+    assert envelope == policies - set(benchmark.PLANNERS)
     md = (tmp_path / "a" / "benchmark.md").read_text()
     assert "| condition | policy |" in md and "nominal" in md
 

@@ -22,6 +22,7 @@ HEADLINE = {
     "Theorem 1, paper's gains": "theorem1_paper",
     "Theorem 1, robust gains": "theorem1_robust",
     "LQR": "lqr",
+    "MPPI over LQR (first 40 episodes)": "mppi",
 }
 
 

@@ -33,6 +33,7 @@ from tqdm import tqdm
 
 from rmp_gym import (
     LQRPolicy,
+    MPPIPolicy,
     Theorem1Policy,
     make_config,
     preset_config,
@@ -140,8 +141,21 @@ def make_policies(args: argparse.Namespace) -> dict[str, Any]:
     policies |= expert_variants()  # built per condition, see resolve()
     # LQR about the upright with the reward's weights (issue 24), built per condition too.
     policies["lqr"] = LQRPolicy
+    # MPPI on the nominal model (issue 24), its rollouts on the benchmark's threads.
+    policies["mppi"] = lambda env: MPPIPolicy(env, threads=args.threads)
     policies["zero"] = ZeroPolicy()
     return policies
+
+
+#: Policies that plan at every control step: a few hundred control steps per second
+#: where the others take thousands of envs at once (`results/mppi_speed.md`). Each runs
+#: the first ``--planner-episodes`` seeds of a condition, and not the push envelope.
+PLANNERS = ("mppi",)
+
+
+def episodes_of(name: str, n: int, args: argparse.Namespace) -> int:
+    """The episodes ``name`` runs where the others run ``n``."""
+    return min(n, args.planner_episodes) if name in PLANNERS else n
 
 
 def make_swingup_policies(args: argparse.Namespace) -> dict[str, Any]:
@@ -282,6 +296,12 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         default=None,
         help="benchmark only these policies (names as in the table; default: all)",
     )
+    p.add_argument(
+        "--planner-episodes",
+        type=int,
+        default=40,
+        help=f"episodes per condition of the planners {list(PLANNERS)} (the first seeds)",
+    )
     p.add_argument("--envelope", nargs="*", type=float, default=[0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
     p.add_argument("--envelope-episodes", type=int, default=None)
     p.add_argument("--threads", type=int, default=2)
@@ -313,16 +333,19 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
         return swingup_policies if cond in SWINGUP_CONDITIONS else policies
 
     env_eps = args.envelope_episodes or max(1, args.episodes // 2)
+    enveloped = {k: v for k, v in policies.items() if k not in PLANNERS}
     total = sum(
-        (1 if condition(c)[2] else args.episodes) * len(policies_for(c)) for c in args.conditions
-    ) + len(args.envelope) * env_eps * len(policies)
+        episodes_of(name, 1 if condition(c)[2] else args.episodes, args)
+        for c in args.conditions
+        for name in policies_for(c)
+    ) + len(args.envelope) * env_eps * len(enveloped)
     rows, ep_rows, env_rows = [], [], []
     t0 = time.perf_counter()
     with tqdm(total=total, unit="ep", desc="benchmark") as bar:
         for cond in args.conditions:
             _, overrides, paper = condition(cond)
-            n = 1 if paper else args.episodes
             for name, pol in policies_for(cond).items():
+                n = episodes_of(name, 1 if paper else args.episodes, args)
                 ep, _ = run_episodes(pol, overrides, n, args.seed, paper, args.threads, bar)
                 rows.append(summarize(name, cond, ep))
                 for i in range(n):
@@ -344,7 +367,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                         }
                     )
         for mag in args.envelope:
-            for name, pol in policies.items():
+            for name, pol in enveloped.items():
                 ep, _ = run_episodes(
                     pol,
                     push_envelope_condition(mag),
@@ -360,6 +383,14 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     wall = time.perf_counter() - t0
     table = markdown(rows)
     notes = "".join(f"- **{c}**: {condition(c)[0]}\n" for c in args.conditions)
+    planners = [k for k in policies if k in PLANNERS]
+    if planners:
+        first = episodes_of(planners[0], args.episodes, args)
+        notes += (
+            f"- **{', '.join(planners)}**: the first {first}"
+            " seeds of each condition (a plan per control step: `results/mppi_speed.md`), "
+            "not the envelope\n"
+        )
     succ = make_config()["success"]
     (out / "benchmark.md").write_text(
         f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
@@ -381,9 +412,14 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
     (out / "controllers.md").write_text(
         "# Every controller and learned policy, per condition\n\n"
         "Success in % [Wilson 95 %] · mean effort ∫‖(f_L − m g, τ_L, u_s)‖² dt, on the same "
-        f"{args.episodes} seeded episodes per condition and policy (`python -m "
-        "training.benchmark`; every metric: `benchmark.md`; the cost of each per control "
-        "step: `controller_cost.md`).\n"
+        f"{args.episodes} seeded episodes per condition and policy"
+        + (
+            f" ({', '.join(planners)}: the first {episodes_of(planners[0], args.episodes, args)})"
+            if planners
+            else ""
+        )
+        + " (`python -m training.benchmark`; every metric: `benchmark.md`; the cost of "
+        "each per control step: `controller_cost.md`, and MPPI's: `mppi_speed.md`).\n"
         + "".join(f"\n## {task}\n\n{by_condition(r)}" for task, r in tasks if r)
     )
     with open(out / "benchmark.csv", "w", newline="") as f:
