@@ -220,13 +220,7 @@ impl Mppi {
     /// Roll out with `kernel` from the next control step on (results do not depend on it);
     /// an error, changing nothing, if this CPU cannot run it.
     pub fn set_kernel(&mut self, kernel: Kernel) -> Result<()> {
-        if !kernel.is_supported() {
-            return Err(RmpError::Invalid {
-                field: "kernel".into(),
-                why: format!("{} needs a CPU with AVX2 and FMA", kernel.name()),
-            });
-        }
-        self.kernel = kernel;
+        self.kernel = kernel.checked()?;
         Ok(())
     }
 

@@ -82,6 +82,24 @@ impl Kernel {
         }
     }
 
+    /// The kernel, if this CPU can run it; else an error naming the field `kernel`.
+    ///
+    /// # Example
+    /// ```
+    /// use rmp_core::env::Kernel;
+    /// assert_eq!(Kernel::Scalar.checked().unwrap(), Kernel::Scalar);
+    /// ```
+    pub fn checked(self) -> Result<Kernel> {
+        if self.is_supported() {
+            Ok(self)
+        } else {
+            Err(crate::RmpError::Invalid {
+                field: "kernel".into(),
+                why: format!("{} needs a CPU with AVX2 and FMA", self.name()),
+            })
+        }
+    }
+
     /// The fastest kernel this CPU supports.
     pub fn best() -> Kernel {
         if Kernel::LanesAvx2.is_supported() { Kernel::LanesAvx2 } else { Kernel::Lanes }
