@@ -13,15 +13,22 @@
 //! 3. scores it in the reward's units, `S_k = Σ_t (1 − r_t)`, the reward `r_t` the env
 //!    would pay for step `t` (its action-rate term included, from the action the env
 //!    applied last); a rollout that ends (a fall, a limit, a non-finite state) is charged 1
-//!    for each step of the horizon left, as the env pays nothing after the end;
+//!    for each step of the horizon left, as the env pays nothing after the end, and
+//!    [`MppiSettings::termination_cost`] once; one that reaches the horizon, the
+//!    [`TerminalCost`] if there is one;
 //! 4. averages the samples with the weights `w_k = exp(−(S_k − min S)/λ)` (`λ` the
 //!    temperature), `U ← Σ w_k V_k / Σ w_k`, applies `u_0` and shifts `U` by one step (its
 //!    last action repeated).
 //!
+//! With a [`Feedback`] law the sequences are offsets from it: the action at step `t` of a
+//! rollout is `clip(a(x_t) + v_t)`, the law evaluated along the rollout, and `U = 0` is the
+//! law itself (`rmp_gym.MPPIPolicy` uses the LQR's law and cost-to-go by default).
+//!
 //! The result is the same bit for bit on every run: the generator of env `i` is seeded
 //! with `seed + i` (so a planner for `N` envs plans env `i` as one for env `i` alone), the
 //! rollouts are those of the batch's kernels (the same bits in every kernel), and the sums
-//! run in one fixed order. Threads split the samples, which changes nothing.
+//! run in one fixed order. Threads split one env's samples, or several envs between them,
+//! which changes nothing.
 
 use crate::bounds;
 use crate::env::kernel::{Compiled, Kernel, LANES, run_compiled};
@@ -151,7 +158,7 @@ pub struct Mppi {
 impl Mppi {
     /// Planners for `num_envs` envs (1 to [`bounds::MAX_ENVS`]) of the task `config` (its
     /// nominal model is the one planned with), env `i`'s generator seeded with `seed + i`;
-    /// `threads` (1 to [`bounds::MAX_THREADS`]) share each env's samples.
+    /// `threads` (1 to [`bounds::MAX_THREADS`]) share one env's samples, or the envs.
     ///
     /// # Example
     /// ```
@@ -207,7 +214,7 @@ impl Mppi {
         self.plans.len()
     }
 
-    /// Worker threads that share the samples.
+    /// Worker threads that share the samples (of one env) or the envs.
     pub fn threads(&self) -> usize {
         self.pool.threads()
     }

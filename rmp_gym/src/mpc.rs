@@ -93,7 +93,7 @@ impl PyMppi {
         self.with(py, |m| Ok(m.num_envs()))
     }
 
-    /// Worker threads that share each env's samples.
+    /// Worker threads that share one env's samples, or the envs.
     #[getter]
     fn threads(&self, py: Python<'_>) -> PyResult<usize> {
         self.with(py, |m| Ok(m.threads()))

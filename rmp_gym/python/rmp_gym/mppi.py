@@ -34,12 +34,6 @@ __all__ = ["MPPIPolicy"]
 Terminal = Literal["lqr"] | None
 
 
-def _default_settings() -> dict[str, Any]:
-    """The core's default settings (``rmp_core::mpc::MppiSettings::default``)."""
-    settings: dict[str, Any] = _rmp_gym.Mppi().settings
-    return settings
-
-
 class MPPIPolicy:
     """MPPI over the nominal model of the env's task, acting through the action box.
 
@@ -48,9 +42,11 @@ class MPPIPolicy:
     (``V_0 = U``), roll each out for ``horizon`` steps from the state the observation
     describes (its rotations projected onto SO(3)) with the task's nominal parameters,
     action limits and integrator and no disturbance, and score it in the reward's units:
-    ``S_k = Σ_t (1 − r_t)`` with the env's reward, ``1 + termination_cost`` more per step
-    left where a rollout ends (a fall, a limit), and the terminal cost ``δxᵀ M δx`` at the
-    horizon. The action is the first of ``U ← Σ w_k V_k / Σ w_k``,
+    ``S_k = Σ_t (1 − r_t)`` with the env's reward, 1 more per step left and
+    ``termination_cost`` once where a rollout ends (a fall, a limit), and the terminal
+    cost ``δxᵀ M δx`` at the horizon. With ``feedback``, the action at step ``t`` of a
+    rollout is ``clip(a_LQR(x_t) + v_t)``. The action applied is the first of
+    ``U ← Σ w_k V_k / Σ w_k`` (with the feedback, added to the law at the observed state),
     ``w_k = exp(−(S_k − min S)/temperature)``; ``U`` then moves on by a step.
 
     **Reproducible.** Row ``i``'s generator is seeded with ``seed + i``; rollouts, sums
@@ -75,12 +71,27 @@ class MPPIPolicy:
     :param terminal: ``"lqr"`` (the default): the cost-to-go of :class:`rmp_gym.LQRPolicy`
         with the reward's weights, ``value_matrix``; ``None``: none; or a ``20 × 20``
         symmetric matrix in ``rmp_gym.lqr.COORDINATES``.
+    :param feedback: ``"lqr"`` (the default): the sampled sequences are offsets from
+        :class:`rmp_gym.LQRPolicy`'s law, evaluated along each rollout (``U = 0`` is the
+        LQR); ``None``: the sequences are the actions (plain MPPI, which does not balance
+        at the default size: docs/controllers.md).
     :param seed: row ``i``'s generator is seeded with ``seed + i``.
-    :param threads: worker threads that share each row's samples (1 to ``MAX_THREADS``).
+    :param threads: worker threads that share one row's samples, or the rows (1 to
+        ``MAX_THREADS``).
 
     Any setting left ``None`` takes the core's default (``settings`` reports them all).
     The planners are made for the batch size of the first ``predict``, and made afresh
     (seeded as at construction) if a later batch has another size.
+
+    Example:
+        >>> import gymnasium as gym
+        >>> from rmp_gym import MPPIPolicy
+        >>> env = gym.make("RMPBalance-v0")
+        >>> policy = MPPIPolicy(env, samples=64, seed=0)
+        >>> obs, _ = env.reset(seed=0)
+        >>> action, _ = policy.predict(obs, episode_start=[True])
+        >>> action.shape, policy.settings["samples"]
+        ((7,), 64)
     """
 
     def __init__(
