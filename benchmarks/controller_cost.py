@@ -6,9 +6,10 @@
 For each controller (Theorem 1 with the paper's and the robust gains, LQR, MPPI with its
 defaults on one thread, and the shipped learned policies, each evaluated as the benchmark
 evaluates it: deterministic actions on raw observations) it times ``predict`` on a batch
-of ``N`` observations of the benchmark's envs, and the vector env's ``step`` for scale. The repeats are interleaved (each repeat
-times every row in turn), so load from other jobs falls on all rows alike; the table gives
-medians, and the ratio to the env step is the median of per-repeat ratios.
+of ``N`` observations of the benchmark's envs, and the vector env's ``step`` for scale.
+The repeats are interleaved (each repeat times every row in turn), so load from other jobs
+falls on all rows alike; the table gives medians, and the ratio to the env step is the
+median of per-repeat ratios.
 Writes ``results/controller_cost.md``.
 """
 
