@@ -393,6 +393,7 @@ class MlpActor:
         """Actions (``N × outputs``, clipped to ``[-1, 1]``) for observations
         (``N × inputs``)."""
 
+@final
 class Mppi:
     """MPPI planners for ``num_envs`` envs of one task (``rmp_core::mpc``)."""
 
