@@ -91,9 +91,15 @@ def test_episode_start_and_reset_begin_a_new_plan() -> None:
     first = policy(obs)
     policy(obs)
     assert np.abs(policy.mean_sequence(1)).max() > 0
-    policy.predict(obs, episode_start=np.array([False, True]))
-    policy.reset(mask=[False, True])
-    assert not np.abs(policy.mean_sequence(1)).any() and np.abs(policy.mean_sequence(0)).any()
+    # episode_start on row 1 plans as a reset of row 1 then a plan does.
+    by_hand = pickle.loads(pickle.dumps(policy))
+    by_hand._planner = policy._make(2)
+    for _ in range(2):  # the same history as `policy`
+        by_hand(obs)
+    got, _ = policy.predict(obs, episode_start=np.array([False, True]))
+    by_hand.reset(mask=[False, True])
+    assert not np.abs(by_hand.mean_sequence(1)).any() and np.abs(by_hand.mean_sequence(0)).any()
+    np.testing.assert_array_equal(got, by_hand(obs))
     # Reseeded, a policy plans as a new one.
     policy.reset(seed=0)
     np.testing.assert_array_equal(policy(obs), first)

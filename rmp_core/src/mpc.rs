@@ -120,7 +120,7 @@ impl MppiSettings {
 }
 
 /// What the planner of one env remembers between control steps.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 struct Plan {
     /// The mean sequence `U`, `H` actions.
     mean: Vec<Action>,
@@ -560,8 +560,8 @@ impl Compiled for Rollouts<'_> {
         let stride = h * ACT_DIM;
         // The lanes integrate RKMK4 without `Params`; the other integrators, and the
         // two-DOF ankle's projection after each step, go one sequence at a time.
-        let grouped = lanes && config.integrator.is_generic() && config.model != Model::TwoDofAnkle;
-        let whole = if grouped { costs.len() / LANES * LANES } else { 0 };
+        let generic = config.integrator.is_generic() && config.model != Model::TwoDofAnkle;
+        let whole = if lanes && generic { costs.len() / LANES * LANES } else { 0 };
         let p4 = scaled_inertial::<Lanes<LANES>>(&config.params, &[&[1.0; 4]; LANES]);
         for (c, s) in costs[..whole].chunks_exact_mut(LANES).zip(seqs.chunks_exact(LANES * stride)) {
             let seq: [&[f32]; LANES] = std::array::from_fn(|i| &s[i * stride..(i + 1) * stride]);
@@ -569,7 +569,7 @@ impl Compiled for Rollouts<'_> {
             c.copy_from_slice(&out);
         }
         let rest = costs[whole..].iter_mut().zip(seqs[whole * stride..].chunks_exact(stride));
-        if config.integrator.is_generic() && config.model != Model::TwoDofAnkle {
+        if generic {
             let p1 = scaled_inertial::<f64>(&config.params, &[&[1.0; 4]]);
             for (c, s) in rest {
                 *c = rollout_lanes::<f64, 1>(obj, &p1, x0, prev, h, [s])[0];
@@ -709,7 +709,7 @@ pub struct Objective<'a> {
 /// that the sampled sequences are offsets from: the applied action is
 /// `clip(a(x_t) + v_t, −1, 1)`. With the LQR's gain (`rmp_gym.LQRPolicy`, `G = K` scaled
 /// to the action box), `U = 0` is the LQR, and MPPI plans the corrections.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Feedback {
     gain: Vec<f64>,
     bias: [f64; ACT_DIM],
@@ -761,7 +761,7 @@ fn applied_at(obj: &Objective<'_>, x: &State, v: &[f32]) -> Action {
 /// equilibrium ([`tangent_deviation`]), `M` symmetric positive semi-definite: e.g. the
 /// value function of the LQR of the reward's quadratic terms (`rmp_gym.LQRPolicy`), which
 /// prices what the horizon leaves undone in the reward's units.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TerminalCost {
     m: Vec<f64>,
 }

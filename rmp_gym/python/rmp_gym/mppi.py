@@ -125,6 +125,7 @@ class MPPIPolicy:
         if feedback not in ("lqr", None):
             raise ValueError(f"feedback: expected 'lqr' or None, got {feedback!r}")
         self.feedback = feedback
+        self._lqr_policy: Any = None  # built once, if the terminal cost or the law needs it
         self.terminal = self._terminal_matrix(terminal)
         self._feedback = self._feedback_law() if feedback == "lqr" else None
         self._terminal_spec = (
@@ -150,9 +151,11 @@ class MPPIPolicy:
         return np.ascontiguousarray(m, dtype=np.float64)
 
     def _lqr(self) -> Any:
-        from rmp_gym.lqr import LQRPolicy
+        if self._lqr_policy is None:
+            from rmp_gym.lqr import LQRPolicy
 
-        return LQRPolicy(self.config)
+            self._lqr_policy = LQRPolicy(self.config)
+        return self._lqr_policy
 
     def _feedback_law(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The LQR's law in action units, ``a(x) = b − G δx``: ``G = K / h`` (rows by the
@@ -250,5 +253,6 @@ class MPPIPolicy:
         self.seed, self.threads = d["seed"], d["threads"]
         self.terminal, self._terminal_spec = d["terminal"], d["terminal_spec"]
         self.feedback, self._feedback = d["feedback"], d["feedback_law"]
+        self._lqr_policy = None
         self._planner = self._make(1)
         self.settings = self._planner.settings
