@@ -7,6 +7,7 @@
 //! * [`Integrator::Rk4`]: classical RK4 on the nine entries of each rotation matrix,
 //!   the non-geometric comparison: its rotations drift off SO(3) at `O(h⁴)` per unit time.
 
+use crate::fields::config_enum;
 use crate::lanes::Real;
 use crate::math::{dexp_inv_of, hat, so3_exp_of};
 use crate::model::{
@@ -14,17 +15,16 @@ use crate::model::{
     derivative_of,
 };
 use nalgebra::{SVector, Vector3};
-use serde::{Deserialize, Serialize};
 
-/// Which integration scheme advances the state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Integrator {
-    /// Runge–Kutta–Munthe-Kaas, order 4, rotation-preserving.
-    #[default]
-    Rkmk4,
-    /// Classical Runge–Kutta, order 4, on the matrix entries (not rotation-preserving).
-    Rk4,
+config_enum! {
+    /// Which integration scheme advances the state.
+    pub enum Integrator {
+        /// Runge–Kutta–Munthe-Kaas, order 4, rotation-preserving.
+        Rkmk4 => "rkmk4",
+        /// Classical Runge–Kutta, order 4, on the matrix entries (not rotation-preserving).
+        Rk4 => "rk4",
+    }
+    default Rkmk4
 }
 
 /// Dimension of the local coordinates ([`Tangent`]).

@@ -13,6 +13,7 @@
 //! * [`mpc`]: sampling model-predictive control (MPPI) on the env's nominal model;
 //! * [`bounds`]: the upper bound of every size and count a caller can ask for;
 //! * [`names`]: the string names of the enums (serde's, one mechanism for all).
+//! * [`fields`]: the configuration spec as data (each field's unit, bound and doc).
 //!
 //! Frames: `Ω_L` is in the leg frame {L}; `Ω_PL`, `Ω_P`, `s` are in the PMA frame {P};
 //! gravity points along `+e3` of the inertial frame {I}.
@@ -22,6 +23,7 @@ pub mod bounds;
 pub mod control;
 pub mod env;
 pub mod error;
+pub mod fields;
 pub mod integrator;
 pub mod lanes;
 pub mod math;

@@ -14,6 +14,7 @@ use pyo3::exceptions::{PyAttributeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString, PyTuple, PyType};
 use rmp_core::env::EnvConfig;
+use rmp_core::fields::{Bound as FieldBound, FieldSpec, Kind};
 use rmp_core::{Gains, Params, RmpError, Targets};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -26,6 +27,8 @@ pub trait Section: Serialize + DeserializeOwned + Default + Clone + PartialEq {
     /// Only plain fields (no nested sections): merging into the defaults is then what
     /// serde's `#[serde(default)]` does, and a dict is read directly.
     const FLAT: bool;
+    /// The core's spec of its fields ([`rmp_core::fields`]).
+    const FIELDS: &'static [FieldSpec];
     /// The core's validation.
     fn check(&self) -> Result<(), RmpError>;
     /// A field that reads as a typed object rather than plain values (`EnvConfig.params`).
@@ -35,6 +38,7 @@ pub trait Section: Serialize + DeserializeOwned + Default + Clone + PartialEq {
 }
 
 impl Section for Params {
+    const FIELDS: &'static [FieldSpec] = Params::FIELDS;
     const ROOT: &'static str = "params";
     const FLAT: bool = true;
     fn check(&self) -> Result<(), RmpError> {
@@ -43,6 +47,7 @@ impl Section for Params {
 }
 
 impl Section for Gains {
+    const FIELDS: &'static [FieldSpec] = Gains::FIELDS;
     const ROOT: &'static str = "gains";
     const FLAT: bool = true;
     fn check(&self) -> Result<(), RmpError> {
@@ -51,6 +56,7 @@ impl Section for Gains {
 }
 
 impl Section for Targets {
+    const FIELDS: &'static [FieldSpec] = Targets::FIELDS;
     const ROOT: &'static str = "targets";
     const FLAT: bool = true;
     /// Alone: the limits of `ρ_e` and `s_e` are the parameters', checked where the
@@ -61,6 +67,7 @@ impl Section for Targets {
 }
 
 impl Section for EnvConfig {
+    const FIELDS: &'static [FieldSpec] = EnvConfig::FIELDS;
     const ROOT: &'static str = "";
     const FLAT: bool = false;
     fn check(&self) -> Result<(), RmpError> {
@@ -240,6 +247,97 @@ fn dir<'py, T: Section>(slf: &Bound<'py, PyAny>, v: &T) -> PyResult<Bound<'py, P
     Ok(names)
 }
 
+/// A doc comment as prose: rustdoc's leading space of each line dropped.
+fn doc_text(doc: &str) -> String {
+    doc.lines().map(|l| l.strip_prefix(' ').unwrap_or(l)).collect::<Vec<_>>().join("\n").trim().to_string()
+}
+
+fn bound_dict<'py>(py: Python<'py>, bound: &FieldBound) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let kind = match *bound {
+        FieldBound::Any => "any",
+        FieldBound::Finite => "finite",
+        FieldBound::Range { min, max } => {
+            d.set_item("min", min)?;
+            d.set_item("max", max)?;
+            "range"
+        }
+        FieldBound::Positive { max } => {
+            d.set_item("max", max)?;
+            "positive"
+        }
+        FieldBound::Count { min, max } => {
+            d.set_item("min", min)?;
+            d.set_item("max", max)?;
+            "count"
+        }
+        FieldBound::Spd => "spd",
+        FieldBound::SpdOrZero => "spd_or_zero",
+        FieldBound::Rotation => "rotation",
+    };
+    d.set_item("kind", kind)?;
+    Ok(d)
+}
+
+/// One dict per field of `fields` and, after a section's own entry, per field of the
+/// section (depth first): `path`, `kind`, `shape`, `unit`, `bound`, `choices`, `doc` and
+/// `default` (the value in `defaults`, a dict of plain values).
+fn push_fields<'py>(
+    out: &Bound<'py, PyList>,
+    prefix: &str,
+    fields: &[FieldSpec],
+    defaults: &Bound<'py, PyDict>,
+) -> PyResult<()> {
+    let py = out.py();
+    for f in fields {
+        let path = rmp_core::fields::join(prefix, f.name);
+        let default = defaults.get_item(f.name)?.ok_or_else(|| {
+            pyo3::exceptions::PyRuntimeError::new_err(format!("{path}: no default (spec and struct differ)"))
+        })?;
+        let (kind, shape): (&str, Vec<usize>) = match f.kind {
+            Kind::Float => ("float", vec![]),
+            Kind::Count => ("int", vec![]),
+            Kind::Flag => ("bool", vec![]),
+            Kind::Vector(n) => ("vector", vec![n]),
+            Kind::Matrix => ("matrix", vec![3, 3]),
+            Kind::Choice(_) => ("choice", vec![]),
+            Kind::Section(_) => ("section", vec![]),
+        };
+        let d = PyDict::new(py);
+        d.set_item("path", &path)?;
+        d.set_item("kind", kind)?;
+        d.set_item("shape", PyTuple::new(py, shape)?)?;
+        d.set_item("unit", f.unit)?;
+        d.set_item("bound", bound_dict(py, &f.bound)?)?;
+        let choices = PyList::empty(py);
+        if let Kind::Choice(cs) = f.kind {
+            for c in cs {
+                let cd = PyDict::new(py);
+                cd.set_item("name", c.name)?;
+                cd.set_item("doc", doc_text(c.doc))?;
+                choices.append(cd)?;
+            }
+        }
+        d.set_item("choices", choices)?;
+        d.set_item("doc", doc_text(f.doc))?;
+        let section = if let Kind::Section(_) = f.kind { Some(default.cast::<PyDict>()?.clone()) } else { None };
+        d.set_item("default", &default)?;
+        out.append(d)?;
+        if let (Kind::Section(sub), Some(sd)) = (f.kind, section) {
+            push_fields(out, &path, sub, &sd)?;
+        }
+    }
+    Ok(())
+}
+
+/// The spec of every field of `T` (see [`push_fields`]), under `T`'s root path.
+fn fields_of<'py, T: Section>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    let defaults = to_py(py, &T::default())?.cast_into::<PyDict>()?;
+    push_fields(&out, T::ROOT, T::FIELDS, &defaults)?;
+    Ok(out)
+}
+
 macro_rules! typed_config {
     ($(#[$doc:meta])* $py:ident, $name:literal, $inner:ty { $($extra:tt)* }) => {
         $(#[$doc])*
@@ -288,6 +386,17 @@ macro_rules! typed_config {
             /// rows); `type(self)(d)` rebuilds an equal object.
             fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
                 Ok(to_py(py, &self.inner)?.cast_into::<PyDict>()?)
+            }
+
+            /// The spec of every field, in the core's order, a section's fields after
+            /// it: a list of dicts with `path` (`"start.max_tilt_deg"`), `kind`
+            /// (`"float"`, `"int"`, `"bool"`, `"vector"`, `"matrix"`, `"choice"`,
+            /// `"section"`), `shape`, `unit`, `bound` (`{"kind": "range", "min": ...,
+            /// "max": ...}`, ...), `choices` (`[{"name", "doc"}]`), `doc` and `default`.
+            /// The docs, the keyword types and the bound tests are made from it.
+            #[staticmethod]
+            fn fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+                fields_of::<$inner>(py)
             }
 
             fn __eq__(&self, other: PyRef<'_, Self>) -> bool {

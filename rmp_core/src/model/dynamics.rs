@@ -2,31 +2,31 @@
 //! proof masses of Corollary 1 (eqs. 24–27) and the two-DOF (Cardan) ankle of the
 //! Remark after Proposition 1.
 
+use crate::fields::config_enum;
 use crate::lanes::Real;
 use crate::model::{Inertial, Input, InputOf, Params, State, StateOf};
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
-/// Which mechanism the equations describe.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Model {
-    /// Proposition 1: spherical ankle, 10 DOF, 7 inputs.
-    #[default]
-    Full,
-    /// Corollary 1 (eqs. 24–27): `s` is held constant (`ṡ = 0`), 7 DOF; `u_s` is ignored.
-    FixedMasses,
-    /// The Remark after Proposition 1: a universal (Cardan) ankle,
-    /// `R_L = exp(α e1^×) exp(β e2^×)`, so `Ω_L = β̇ e2 + α̇ (cos β e1 + sin β e3)`.
-    ///
-    /// The Remark also says that "the third component of `Ω_L` is zero", which
-    /// contradicts its own formula (`Ω_L3 = α̇ sin β`); the formula is followed here.
-    /// The motion is confined by a constraint torque `λ n(β)` along
-    /// `n = (−sin β, 0, cos β)`, the direction normal to the allowed rates: it does no
-    /// work on allowed motions. Only the components of `τ_L` along
-    /// `c(β) = (cos β, 0, sin β)` and `e2` are commanded; the `n` component of a
-    /// commanded torque is discarded. 8 DOF.
-    TwoDofAnkle,
+config_enum! {
+    /// Which mechanism the equations describe.
+    pub enum Model {
+        /// Proposition 1: spherical ankle, 10 DOF, 7 inputs.
+        Full => "full",
+        /// Corollary 1 (eqs. 24–27): `s` is held constant (`ṡ = 0`), 7 DOF; `u_s` is ignored.
+        FixedMasses => "fixed_masses",
+        /// The Remark after Proposition 1: a universal (Cardan) ankle,
+        /// `R_L = exp(α e1^×) exp(β e2^×)`, so `Ω_L = β̇ e2 + α̇ (cos β e1 + sin β e3)`.
+        ///
+        /// The Remark also says that "the third component of `Ω_L` is zero", which
+        /// contradicts its own formula (`Ω_L3 = α̇ sin β`); the formula is followed here.
+        /// The motion is confined by a constraint torque `λ n(β)` along
+        /// `n = (−sin β, 0, cos β)`, the direction normal to the allowed rates: it does no
+        /// work on allowed motions. Only the components of `τ_L` along
+        /// `c(β) = (cos β, 0, sin β)` and `e2` are commanded; the `n` component of a
+        /// commanded torque is discarded. 8 DOF.
+        TwoDofAnkle => "two_dof_ankle",
+    }
+    default Full
 }
 
 /// Time derivative of a [`State`], split as the integrators need it.

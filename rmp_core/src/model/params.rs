@@ -2,63 +2,48 @@
 //! (a NAO-like robot) as defaults.
 
 use crate::bounds;
-use crate::error::{self, Result, RmpError};
+use crate::error::{Result, RmpError};
+use crate::fields::{Bound, config_struct};
 use crate::lanes::Real;
 use nalgebra::{Matrix3, Vector3};
-use serde::{Deserialize, Serialize};
 
-/// Mass and inertia properties, the hip damping and the mechanical limits.
-///
-/// Units are SI: kg, kg·m², N·m·s/rad, m/s², m.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Params {
-    /// Leg mass `m_L` (kg).
-    pub m_l: f64,
-    /// Leg inertia `J_L0` about the CoM, in {L} (kg·m²).
-    #[serde(with = "crate::serde_repr::mat")]
-    pub j_l0: Matrix3<f64>,
-    /// Mass `m_p` of **each** of the six proof masses (kg); `m = 6 m_p + m_L`.
-    pub m_p: f64,
-    /// Inertia `J_P0` of the PMA frame without its proof masses, in {P} (kg·m²).
-    #[serde(with = "crate::serde_repr::mat")]
-    pub j_p0: Matrix3<f64>,
-    /// Hip damping `D` (τ_D = −D Ω_PL), in {P} (N·m·s/rad). May be zero (no damping)
-    /// but must then be exactly zero; otherwise symmetric positive definite.
-    #[serde(with = "crate::serde_repr::mat")]
-    pub d: Matrix3<f64>,
-    /// Gravitational acceleration `g` (m/s²); gravity points along `+e3`.
-    pub g: f64,
-    /// Shortest leg length `ρ` the telescopic leg reaches (m).
-    pub rho_min: f64,
-    /// Longest leg length (m).
-    pub rho_max: f64,
-    /// Smallest proof-mass position `s_i` on its track (m).
-    pub s_min: f64,
-    /// Largest proof-mass position `s_i` on its track (m).
-    pub s_max: f64,
-}
-
-impl Default for Params {
-    /// The paper's Section 5 values, `D = 0.03 I`, `g = 9.81`, and limits that
-    /// contain the paper's trajectory with margin.
-    fn default() -> Self {
-        Self {
-            m_l: 0.882,
-            j_l0: Matrix3::from_diagonal(&Vector3::new(0.98, 0.91, 0.63)) * 0.5,
-            m_p: 0.32,
-            j_p0: Matrix3::new(
-                0.2126, 0.0004, -0.0002, //
-                0.0004, 0.2042, 0.0010, //
-                -0.0002, 0.0010, 0.2246,
-            ),
-            d: Matrix3::identity() * 0.03,
-            g: 9.81,
-            rho_min: 0.15,
-            rho_max: 0.65,
-            s_min: 0.0,
-            s_max: 0.15,
-        }
+config_struct! {
+    /// Mass and inertia properties, the hip damping and the mechanical limits.
+    ///
+    /// Units are SI: kg, kg·m², N·m·s/rad, m/s², m. The defaults are the paper's Section 5
+    /// values, `D = 0.03 I`, `g = 9.81`, and limits that contain the paper's trajectory
+    /// with margin.
+    pub struct Params {
+        /// Leg mass `m_L` (kg).
+        pub m_l: f64 = 0.882 => ("kg", Bound::positive(bounds::MAX_MASS)),
+        /// Leg inertia `J_L0` about the CoM, in {L} (kg·m²), symmetric positive definite.
+        #[serde(with = "crate::serde_repr::mat")]
+        pub j_l0: Matrix3<f64> = Matrix3::from_diagonal(&Vector3::new(0.98, 0.91, 0.63)) * 0.5
+            => ("kg·m²", Bound::Spd),
+        /// Mass `m_p` of **each** of the six proof masses (kg); `m = 6 m_p + m_L`.
+        pub m_p: f64 = 0.32 => ("kg", Bound::positive(bounds::MAX_MASS)),
+        /// Inertia `J_P0` of the PMA frame without its proof masses, in {P} (kg·m²),
+        /// symmetric positive definite.
+        #[serde(with = "crate::serde_repr::mat")]
+        pub j_p0: Matrix3<f64> = Matrix3::new(
+            0.2126, 0.0004, -0.0002, //
+            0.0004, 0.2042, 0.0010, //
+            -0.0002, 0.0010, 0.2246,
+        ) => ("kg·m²", Bound::Spd),
+        /// Hip damping `D` (τ_D = −D Ω_PL), in {P} (N·m·s/rad). May be zero (no damping)
+        /// but must then be exactly zero; otherwise symmetric positive definite.
+        #[serde(with = "crate::serde_repr::mat")]
+        pub d: Matrix3<f64> = Matrix3::identity() * 0.03 => ("N·m·s/rad", Bound::SpdOrZero),
+        /// Gravitational acceleration `g` (m/s²); gravity points along `+e3`.
+        pub g: f64 = 9.81 => ("m/s²", Bound::positive(bounds::MAX_G)),
+        /// Shortest leg length `ρ` the telescopic leg reaches (m).
+        pub rho_min: f64 = 0.15 => ("m", Bound::positive(bounds::MAX_LENGTH)),
+        /// Longest leg length (m), more than `rho_min`.
+        pub rho_max: f64 = 0.65 => ("m", Bound::range(0.0, bounds::MAX_LENGTH)),
+        /// Smallest proof-mass position `s_i` on its track (m).
+        pub s_min: f64 = 0.0 => ("m", Bound::range(-bounds::MAX_LENGTH, bounds::MAX_LENGTH)),
+        /// Largest proof-mass position `s_i` on its track (m), more than `s_min`.
+        pub s_max: f64 = 0.15 => ("m", Bound::range(-bounds::MAX_LENGTH, bounds::MAX_LENGTH)),
     }
 }
 
@@ -124,28 +109,18 @@ impl Params {
     /// assert!(p.validate().unwrap_err().to_string().contains("m_p"));
     /// ```
     pub fn validate(&self) -> Result<()> {
-        error::positive("params.m_l", self.m_l)?;
-        error::in_range("params.m_l", self.m_l, 0.0, bounds::MAX_MASS)?;
-        error::positive("params.m_p", self.m_p)?;
-        error::in_range("params.m_p", self.m_p, 0.0, bounds::MAX_MASS)?;
-        error::positive("params.g", self.g)?;
-        error::in_range("params.g", self.g, 0.0, bounds::MAX_G)?;
-        error::spd("params.j_l0", &self.j_l0)?;
-        error::spd("params.j_p0", &self.j_p0)?;
-        if self.d != Matrix3::zeros() {
-            error::spd("params.d", &self.d)?;
-        }
-        error::positive("params.rho_min", self.rho_min)?;
-        error::in_range("params.rho_min", self.rho_min, 0.0, bounds::MAX_LENGTH)?;
-        error::in_range("params.rho_max", self.rho_max, 0.0, bounds::MAX_LENGTH)?;
+        self.check_bounds("params")?;
+        self.check_rules()
+    }
+
+    /// The rules that relate several fields (the bounds of each are in [`Self::FIELDS`]).
+    pub(crate) fn check_rules(&self) -> Result<()> {
         if self.rho_max <= self.rho_min {
             return Err(RmpError::Invalid {
                 field: "params.rho_max".into(),
                 why: format!("must exceed rho_min = {}", self.rho_min),
             });
         }
-        error::in_range("params.s_min", self.s_min, -bounds::MAX_LENGTH, bounds::MAX_LENGTH)?;
-        error::in_range("params.s_max", self.s_max, -bounds::MAX_LENGTH, bounds::MAX_LENGTH)?;
         if self.s_max <= self.s_min {
             return Err(RmpError::Invalid {
                 field: "params.s_max".into(),
