@@ -123,7 +123,7 @@ def case(cls: str, rng: np.random.Generator) -> dict[str, Any]:
     import rmp_gym
 
     if cls == "configs":
-        leaves = _leaves(rmp_gym.default_config())
+        leaves = _leaves(rmp_gym.EnvConfig().to_dict())
         kwargs: dict[str, Any] = {}
         for i in rng.choice(len(leaves), size=rng.integers(1, 4), replace=False):
             path, default = leaves[i]
@@ -154,7 +154,7 @@ def case(cls: str, rng: np.random.Generator) -> dict[str, Any]:
     if cls == "snapshots":
         return {"where": int(rng.integers(1 << 30)), "value": _junk(rng)}
     if cls == "physics":
-        leaves = _leaves(rmp_gym.default_config()["params"])
+        leaves = _leaves(rmp_gym.Params().to_dict())
         path, default = leaves[rng.integers(len(leaves))]
         return {"params": {path: _mutated(rng, default)}, "fn": int(rng.integers(4))}
     if cls == "sizes":
@@ -488,7 +488,7 @@ def _artefacts(c: dict[str, Any]) -> str:
 def rmp_gym_config() -> Any:
     import rmp_gym
 
-    return rmp_gym.make_config()
+    return rmp_gym.EnvConfig()
 
 
 def _limit_memory(extra: int) -> None:

@@ -269,7 +269,7 @@ def hover_actions(n: int) -> np.ndarray:
     force: the upright equilibrium's, in the action box."""
     import rmp_gym
 
-    cfg = rmp_gym.default_config()
+    cfg = rmp_gym.EnvConfig().to_dict()
     p, (lo, hi) = cfg["params"], cfg["action"]["f_l"]
     a = np.zeros((n, 7), dtype=np.float32)
     a[:, 0] = 2 * ((6 * p["m_p"] + p["m_l"]) * p["g"] - lo) / (hi - lo) - 1
@@ -334,7 +334,7 @@ def bench_mujoco(n: int, threads: int, horizon: int):
     import mujoco
 
     from reference import mujoco_rmp
-    from rmp_gym import RMPBalanceVectorEnv, make_params
+    from rmp_gym import Params, RMPBalanceVectorEnv
 
     model = mujoco_rmp.make_model(timestep=0.01)
     start = RMPBalanceVectorEnv(num_envs=n)
@@ -342,7 +342,7 @@ def bench_mujoco(n: int, threads: int, horizon: int):
     x0 = np.stack([mujoco_rmp.full_state_from_state(model, s) for s in start.states()])
     # Hover controls (f_L = m g, as the Rust benches' mid-range action): the same work.
     u = np.zeros((n, horizon, model.nu))
-    params = make_params()
+    params = Params().to_dict()
     u[:, :, 0] = (6 * params["m_p"] + params["m_l"]) * params["g"]
     datas = [mujoco.MjData(model) for _ in range(threads)]
     data_arg = datas if threads > 1 else datas[0]

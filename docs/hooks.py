@@ -1,8 +1,9 @@
 """MkDocs hooks: generate the environment pages and bring in rmp_core's rustdoc.
 
 - One page per registered rmp_gym environment id (``scripts/env_docs.py``): its
-  description, spaces and the reference of every configuration field, read from the Rust
-  sources and the core's defaults at build time, so the page cannot drift from the code.
+  description, spaces and the reference of every configuration field, read from the
+  core's spec (``EnvConfig.fields()``) and the task's defaults at build time, so the page
+  cannot drift from the code.
 - ``api/<module>.md``: one Python API page per public module of the package (its source
   files), each rendered by mkdocstrings; ``api.md`` is the overview.
 - ``architecture.md``: the repository's ``ARCHITECTURE.md``, one source for both.
@@ -174,9 +175,9 @@ def on_page_markdown(markdown: str, page: Any, config: Any, files: Files) -> str
 
 
 def on_files(files: Files, config: Any) -> Files:
-    src = env_docs.parse_rust()
+    fields = env_docs.config_fields()
     for env_id in env_docs.env_ids():
-        page = env_docs.env_page(env_id, src)
+        page = env_docs.env_page(env_id, fields)
         files.append(File.generated(config, env_docs.page_name(env_id), content=page))
     for module in public_modules():
         files.append(File.generated(config, api_page_name(module), content=api_page(module)))

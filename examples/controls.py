@@ -61,7 +61,7 @@ def main() -> None:
     assert v[-1] < 1e-2 * v[0] and rise <= 1e-9 * v[0], "V should decrease"
 
     # 2. Linearisation at upright under the holding input f_L = m g.
-    p, targets = rmp_gym.make_params(), rmp_gym.make_targets()
+    p, targets = rmp_gym.Params().to_dict(), rmp_gym.Targets().to_dict()
     x_e = physics.State(
         rho=targets["rho_e"], r_l=np.array(targets["e2"]), s=np.array(targets["s_e"])
     )

@@ -106,7 +106,7 @@ STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 def _paper_params(params: dict[str, Any] | None) -> dict[str, Any]:
     """The paper's parameters merged with ``params`` (validated by rmp_gym if present)."""
     try:
-        from rmp_gym import make_params
+        from rmp_gym import Params
     except ImportError:  # the peer stands alone; the defaults are the paper's Section 5
         p: dict[str, Any] = {
             "m_l": 0.882,
@@ -122,7 +122,7 @@ def _paper_params(params: dict[str, Any] | None) -> dict[str, Any]:
         }
         p.update(params or {})
         return p
-    return make_params(params or {})
+    return Params(params or {}).to_dict()
 
 
 def _fullinertia(j: NDArray[np.float64]) -> str:
@@ -219,7 +219,7 @@ def make_model(
     energy: bool = False,
     link_timeconst: float | None = None,
 ) -> mujoco.MjModel:
-    """The RMP as an ``MjModel`` (``params`` merged into the paper's, as ``make_params``).
+    """The RMP as an ``MjModel`` (``params`` merged into the paper's, as ``rmp_gym.Params``).
 
     ``energy=True`` turns on MuJoCo's own energy computation (``data.energy``)."""
     p = _paper_params(params)

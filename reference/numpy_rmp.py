@@ -131,7 +131,7 @@ class Derivative(NamedTuple):
 
 
 def params_from_dict(p: dict[str, Any]) -> Params:
-    """Params from the core's serde dict (``rmp_gym.make_params()``; matrices row-major)."""
+    """Params from the core's serde dict (``rmp_gym.Params().to_dict()``; matrices row-major)."""
 
     def mat(key: str) -> F64:
         return np.array(p[key], dtype=np.float64).reshape(3, 3)
@@ -148,9 +148,9 @@ def params_from_dict(p: dict[str, Any]) -> Params:
 
 def default_params(**overrides: Any) -> Params:
     """The core's default parameters (the paper's Section 5), read from ``rmp_gym``."""
-    from rmp_gym import make_params
+    import rmp_gym
 
-    return params_from_dict(make_params(**overrides))
+    return params_from_dict(rmp_gym.Params(**overrides).to_dict())
 
 
 def action_limits_from_dict(a: dict[str, Any]) -> ActionLimits:
@@ -165,9 +165,9 @@ def action_limits_from_dict(a: dict[str, Any]) -> ActionLimits:
 
 def default_action_limits() -> ActionLimits:
     """The default task's actuator limits, read from ``rmp_gym``."""
-    from rmp_gym import default_config
+    from rmp_gym import EnvConfig
 
-    return action_limits_from_dict(default_config()["action"])
+    return action_limits_from_dict(EnvConfig().action)
 
 
 def from_flat(flat: ArrayLike) -> BatchState:

@@ -72,7 +72,7 @@ def controllable_basis(
 
 
 def upright(r_pl: NDArray[np.float64] | None = None) -> physics.State:
-    t = rmp_gym.make_targets()
+    t = rmp_gym.Targets().to_dict()
     return physics.State(
         rho=t["rho_e"],
         r_l=np.array(t["e2"]),
@@ -82,7 +82,7 @@ def upright(r_pl: NDArray[np.float64] | None = None) -> physics.State:
 
 
 def hover_input() -> NDArray[np.float64]:
-    p = rmp_gym.make_params()
+    p = rmp_gym.Params().to_dict()
     m = 6 * p["m_p"] + p["m_l"]
     return np.array([m * p["g"], 0, 0, 0, 0, 0, 0], dtype=np.float64)
 
@@ -91,7 +91,7 @@ def pma_momentum_rows(state: physics.State) -> NDArray[np.float64]:
     """The three linear functionals ``w = J_P(s_e) δΩ_P + D Θ_PL`` of the tangent
     coordinates, with ``δΩ_P = δΩ_PL + R_PLᵀ δΩ_L`` (eq. 4): the PMA's angular momentum
     in {P} plus the hip damper's accumulated relative rotation."""
-    p = rmp_gym.make_params()
+    p = rmp_gym.Params().to_dict()
     s = np.asarray(state.s)
     j_p = np.array(p["j_p0"]) + 2 * p["m_p"] * np.diag(
         [s[1] ** 2 + s[2] ** 2, s[0] ** 2 + s[2] ** 2, s[0] ** 2 + s[1] ** 2]
@@ -136,8 +136,8 @@ def linearisation_facts(model: str = "full", seed: int = 0) -> dict[str, Any]:
 def unstable_rates() -> dict[str, Any]:
     """Proposition 2 at the upright equilibrium: the leg block's ``√(m g ρ_e / J_L,ii)``
     and the positive real eigenvalues of the whole linearisation (with the hip damping)."""
-    p = rmp_gym.make_params()
-    t = rmp_gym.make_targets()
+    p = rmp_gym.Params().to_dict()
+    t = rmp_gym.Targets().to_dict()
     m = 6 * p["m_p"] + p["m_l"]
     j_l = np.array(p["j_l0"]) + m * t["rho_e"] ** 2 * np.diag([1.0, 1.0, 0.0])
     predicted = [float(np.sqrt(m * p["g"] * t["rho_e"] / j_l[i, i])) for i in (0, 1)]
@@ -150,9 +150,9 @@ def unstable_rates() -> dict[str, Any]:
 def second_rest_state() -> dict[str, Any]:
     """The two-DOF ankle's rest state ``R_L = diag(1, −1, −1)``, ``(α, β) = (π, 0)``, under
     Theorem 1."""
-    g = rmp_gym.make_gains()
+    g = rmp_gym.Gains().to_dict()
     a1, a2, a3 = g["a"]
-    t = rmp_gym.make_targets()
+    t = rmp_gym.Targets().to_dict()
     r_l = cardan(np.pi, 0.0)
     x = physics.State(rho=t["rho_e"], r_l=r_l, s=np.array(t["s_e"]))
     f_l, tau_l, u_s = physics.theorem1(x)

@@ -171,7 +171,7 @@ def test_config_reports_keyword_overrides() -> None:
     with pytest.warns(EpisodeDurationWarning, match="dt"):
         env = gym.make(ENV_ID, obs_noise_std=0.01, params={"m_l": 1.0}, dt=0.01)
     cfg = env.unwrapped.config
-    default = rmp_gym.default_config()
+    default = rmp_gym.EnvConfig().to_dict()
     assert cfg["obs_noise_std"] == 0.01
     assert cfg["params"]["m_l"] == 1.0
     assert cfg["dt"] == 0.01
@@ -181,7 +181,7 @@ def test_config_reports_keyword_overrides() -> None:
             assert cfg["params"][key] == value, key
     assert cfg["gains"] == default["gains"]
     # The complete configuration round-trips through the core.
-    assert rmp_gym.make_config(cfg) == cfg
+    assert rmp_gym.EnvConfig(cfg).to_dict() == cfg
 
     venv = gym.make_vec(ENV_ID, num_envs=2, obs_noise_std=0.02, start={"max_tilt_deg": 10.0})
     assert venv.config["obs_noise_std"] == 0.02
@@ -217,7 +217,7 @@ def test_config_floats_cross_exactly() -> None:
     floats: every float comes back bit for bit."""
     rng = np.random.default_rng(0)
     for v in rng.uniform(0.5, 5.0, 300).tolist():
-        assert rmp_gym.make_params(m_l=v)["m_l"] == v
+        assert rmp_gym.Params(m_l=v).to_dict()["m_l"] == v
     odd = 0.1 + 0.2  # 0.30000000000000004
     cfg = gym.make(ENV_ID, obs_noise_std=odd, params={"m_p": 1 / 3}).unwrapped.config
     assert cfg["obs_noise_std"] == odd and cfg["params"]["m_p"] == 1 / 3

@@ -202,7 +202,7 @@ def test_invalid_params() -> None:
     with raises("params.j_l0"):
         gym.make("RMPBalance-v0", params={"j_l0": NOT_SPD})
     with raises("params.j_l0"):
-        rmp_gym.make_params(j_l0=[[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # asym.
+        rmp_gym.Params(j_l0=[[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # asym.
     with raises("params.m_p"):
         physics.energy(physics.paper_initial_state(), params={"m_p": -1})
     with raises("params.j_l0"):
@@ -220,7 +220,7 @@ def test_invalid_gains() -> None:
         lambda: physics.lyapunov(x, gains=BAD_GAINS),
         lambda: physics.lyapunov_rate(x, gains=BAD_GAINS),
         lambda: physics.closed_loop(x, gains=BAD_GAINS, duration=0.01),
-        lambda: rmp_gym.make_gains(BAD_GAINS),
+        lambda: rmp_gym.Gains(BAD_GAINS),
     ):
         with raises("gains.a"):
             call()
@@ -238,7 +238,7 @@ def test_unknown_config_key() -> None:
             lambda kw: gym.make("RMPBalance-v0", **kw),
             lambda kw: RMPBalanceVectorEnv(2, **kw),
             lambda kw: RMPVecEnv(2, **kw),
-            lambda kw: rmp_gym.make_config(kw),
+            lambda kw: rmp_gym.EnvConfig(kw),
         ):
             with raises(name):
                 make(kwargs)
@@ -289,7 +289,7 @@ def test_expert_bad_observation() -> None:
 
 
 def _bad_states() -> list[tuple[np.ndarray, str]]:
-    p = rmp_gym.make_params()
+    p = rmp_gym.Params().to_dict()
     good = physics.paper_initial_state().to_array()
     cases = []
     x = good.copy()

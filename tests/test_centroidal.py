@@ -25,7 +25,7 @@ mujoco = pytest.importorskip(
 )
 
 from reference import mujoco_rmp as mr  # noqa: E402
-from rmp_gym import make_params, physics  # noqa: E402
+from rmp_gym import Params, physics  # noqa: E402
 
 EPS = np.finfo(np.float64).eps
 
@@ -70,7 +70,7 @@ def _mujoco_com_inertia(model: Any, state: physics.State) -> tuple[np.ndarray, n
     ids=["paper", "humanoid_sized"],
 )
 def test_com_and_centroidal_inertia_equal_mujocos_composite_body(params: dict) -> None:
-    p = make_params(params, s_max=1.0)
+    p = Params(params, s_max=1.0).to_dict()
     model = mr.make_model(p)
     m, eps = 6 * p["m_p"] + p["m_l"], mr.ARTEFACT
     mu = eps * m / (m + eps)
@@ -89,7 +89,7 @@ def test_com_and_centroidal_inertia_equal_mujocos_composite_body(params: dict) -
 
 def test_a_wrong_pma_frame_is_caught() -> None:
     """Negative control: the same comparison with ``R_PLᵀ`` for ``R_PL`` fails by far."""
-    p = make_params()
+    p = Params().to_dict()
     model = mr.make_model(p)
     x = physics.paper_initial_state()
     _, i_mj, _ = _mujoco_com_inertia(model, x)

@@ -16,7 +16,6 @@ import pytest
 import rmp_gym
 import rmp_gym.config
 from rmp_gym import physics
-from rmp_gym.envs.common import CONFIG_FIELDS
 from rmp_gym.sb3 import RMPVecEnv
 
 
@@ -50,37 +49,37 @@ CONSTRUCTORS = {
 
 
 @pytest.mark.parametrize("name", CONSTRUCTORS)
-def test_signature_lists_every_config_field(name: str) -> None:
-    """One keyword-only parameter per ``EnvConfig`` field, in the core's order, each
-    showing the task's default (a section: ``None``, the task's), so that a new field
-    cannot be left out of a constructor."""
+def test_signature_takes_every_config_field(name: str) -> None:
+    """``config=`` and then ``**overrides: Unpack[EnvConfigKwargs]``, whose keys are the
+    core's top-level fields in its order, so that a new field cannot be left out of a
+    constructor; the docstring's table shows each with the task's default."""
     cls, preset = CONSTRUCTORS[name]
-    task = rmp_gym.preset_config(preset)
+    task = rmp_gym.EnvConfig.preset(preset).to_dict()
     params = inspect.signature(cls).parameters
     keywords = [p for p in params.values() if p.kind is inspect.Parameter.KEYWORD_ONLY]
-    # `config` (a whole EnvConfig or dict), then one keyword per field.
-    assert [p.name for p in keywords] == ["config", *rmp_gym.default_config()]
-    assert list(CONFIG_FIELDS) == list(rmp_gym.default_config())
-    for p in keywords:
-        assert p.annotation != inspect.Parameter.empty, p.name
-        assert p.default is None, p.name  # None: the task's default (or config's)
+    assert [p.name for p in keywords] == ["config"]
+    rest = list(params.values())[-1]
+    assert rest.kind is inspect.Parameter.VAR_KEYWORD
+    assert rest.annotation == "Unpack[EnvConfigKwargs]"
+    top = [f["path"] for f in rmp_gym.EnvConfig.fields() if "." not in f["path"]]
+    assert list(rmp_gym.EnvConfigKwargs.__annotations__) == top == list(task)
     if name in ("RMPBalanceEnv", "RMPSwingUpEnv"):  # the table shows the task's values
         doc = cls.__doc__ or ""
         for field, value in task.items():
+            assert f"| ``{field}`` | " in doc, field
             if not isinstance(value, dict):
-                assert f"| ``{field}`` | " in doc and f"``{value!r}``" in doc, field
-    assert list(params.values())[-1].kind is inspect.Parameter.VAR_KEYWORD
+                assert f"``{value!r}``" in doc, field
 
 
 @pytest.mark.parametrize("name", CONSTRUCTORS)
 def test_keywords_reach_the_config(name: str) -> None:
     cls, preset = CONSTRUCTORS[name]
     env = cls(dt=0.01, max_episode_steps=500, start={"max_tilt_deg": 20.0}, params=None)
-    want = rmp_gym.preset_config(
+    want = rmp_gym.EnvConfig.preset(
         preset, dt=0.01, max_episode_steps=500, start={"max_tilt_deg": 20.0}
-    )
+    ).to_dict()
     assert rmp_gym.config.thaw(env.config) == want
-    assert rmp_gym.config.thaw(cls().config) == rmp_gym.preset_config(preset)
+    assert rmp_gym.config.thaw(cls().config) == rmp_gym.EnvConfig.preset(preset).to_dict()
     with pytest.raises(ValueError, match=r"^dtt: unknown field `dtt`, expected one of `model`"):
         cls(dtt=0.01)
     with pytest.raises((TypeError, ValueError), match=r"^dt: "):
@@ -88,8 +87,9 @@ def test_keywords_reach_the_config(name: str) -> None:
     # config= a whole EnvConfig, with a field on top.
     typed = rmp_gym.EnvConfig.preset(preset, dt=0.01)
     env = cls(config=typed, max_episode_steps=30)
-    assert rmp_gym.config.thaw(env.config) == rmp_gym.preset_config(
-        preset, dt=0.01, max_episode_steps=30
+    assert (
+        rmp_gym.config.thaw(env.config)
+        == rmp_gym.EnvConfig.preset(preset, dt=0.01, max_episode_steps=30).to_dict()
     )
 
 

@@ -5,7 +5,6 @@ package has its API page, and the site builds without cargo (a stub for rustdoc)
 
 from __future__ import annotations
 
-import copy
 import importlib.util
 import os
 import pkgutil
@@ -96,37 +95,32 @@ def test_no_rustdoc_link_or_rest_marker_is_left(site: Path) -> None:
         assert "::</p>" not in html, name
     balance = pages["envs/rmpbalance-v0/index.html"]
     assert "bounds::MAX_DT" not in balance and "bounds::MAX_SUBSTEPS" not in balance
-    consts = env_docs.parse_rust().consts
-    dt_row = re.search(r"<td><code>dt</code></td>\s*<td>(.*?)</td>", balance, re.DOTALL)
-    assert dt_row and f"at most {env_docs._expr('MAX_DT', consts)}" in dt_row.group(1)
-    max_substeps = env_docs._expr("MAX_SUBSTEPS", consts)
-    assert max_substeps == str(int(consts["MAX_SUBSTEPS"].replace("_", "")))
-    sub_row = re.search(r"<td><code>substeps</code></td>\s*<td>(.*?)</td>", balance, re.DOTALL)
-    assert sub_row and f"at most {max_substeps}" in sub_row.group(1)
+    dt_row = re.search(r"<td><code>dt</code></td>(.*?)</tr>", balance, re.DOTALL)
+    assert dt_row and "in [1e−06, 1]" in dt_row.group(1)
+    sub_row = re.search(r"<td><code>substeps</code></td>(.*?)</tr>", balance, re.DOTALL)
+    assert sub_row and f"in [1, {rmp_gym._rmp_gym.MAX_SUBSTEPS}]" in sub_row.group(1)
     # The package docstring's "registers RMPBalance-v0 and RMPSwingUp-v0::" reads ":".
     assert "<code>RMPSwingUp-v0</code>:</p>" in pages["api/index.html"]
 
 
-def test_links_resolve_to_values_paths_and_names() -> None:
-    src = env_docs.parse_rust()
+def test_links_resolve_to_paths_and_names() -> None:
+    fields = env_docs.config_fields()
     resolve = env_docs.resolve_links
-    assert (
-        resolve("at most [`bounds::MAX_DT`].", src)
-        == f"at most {env_docs._expr('MAX_DT', src.consts)}."
-    )
-    assert resolve("([`SuccessCriteria`]: tilt)", src) == "(`success`: tilt)"
-    assert resolve("[`TiltSampling::Sphere`]", src) == '`"sphere"`'
-    assert resolve("[`EnvConfig::obs_noise_std`]", src) == "`obs_noise_std`"
-    assert resolve("[`crate::env::expert_actions`]", src) == "`expert_actions`"
-    assert resolve("a [link](x.md) and [`EnvConfig`]", src) == "a [link](x.md) and `EnvConfig`"
-    assert env_docs.leftover_links(resolve("[`NoSuchThing`]", src)) == ["[`NoSuchThing`]"]
+    assert resolve("([`EnvConfig::success`]: tilt)", fields) == "(`success`: tilt)"
+    assert resolve("[`TiltSampling::Sphere`]", fields) == '`"sphere"`'
+    assert resolve("[`EnvConfig::obs_noise_std`]", fields) == "`obs_noise_std`"
+    assert resolve("[`StartDistribution::max_tilt_deg`]", fields) == "`start.max_tilt_deg`"
+    assert resolve("[`crate::env::expert_actions`]", fields) == "`expert_actions`"
+    assert resolve("a [link](x.md) and [`EnvConfig`]", fields) == "a [link](x.md) and `EnvConfig`"
+    assert env_docs.leftover_links("see [`NoSuchThing`]") == ["[`NoSuchThing`]"]
 
 
 def test_an_unresolved_link_fails_the_build(monkeypatch: pytest.MonkeyPatch) -> None:
-    src = copy.deepcopy(env_docs.parse_rust())
-    src.structs[env_docs.ROOT_STRUCT].fields[0].doc += " See [`NoSuchThing`]."
+    from rmp_gym.envs import rmp_balance
+
+    monkeypatch.setattr(rmp_balance, "__doc__", (rmp_balance.__doc__ or "") + " [`NoSuchThing`]")
     with pytest.raises(ValueError, match="NoSuchThing"):
-        env_docs.env_page("RMPBalance-v0", src)
+        env_docs.env_page("RMPBalance-v0")
     hooks = _hooks()
     page: Any = type("P", (), {"file": type("F", (), {"src_uri": "x.md"})()})()
     with pytest.raises(Exception, match="unresolved rustdoc links"):

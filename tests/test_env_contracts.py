@@ -73,7 +73,7 @@ def _configs() -> list[Any]:
 
 
 def test_reported_config_rebuilds_the_task() -> None:
-    default = rmp_gym.default_config()
+    default = rmp_gym.EnvConfig().to_dict()
     for cfg in _configs():
         assert cfg["max_episode_steps"] == 1000
         assert copy.deepcopy(cfg) == default

@@ -13,7 +13,7 @@ import gymnasium as gym
 import pytest
 
 import rmp_gym
-from rmp_gym.envs.common import CONFIG_FIELDS, EpisodeDurationWarning
+from rmp_gym.envs.common import EpisodeDurationWarning
 from rmp_gym.sb3 import RMPVecEnv
 
 MAKERS: dict[str, Callable[..., Any]] = {
@@ -45,10 +45,9 @@ def test_dt_alone_warns_with_the_duration(maker: str) -> None:
 
 
 def test_the_fields_say_the_duration_is_steps_times_dt() -> None:
-    from scripts import env_docs
-
-    assert "max_episode_steps · dt" in CONFIG_FIELDS["dt"][1]
-    assert "max_episode_steps · dt" in CONFIG_FIELDS["max_episode_steps"][1]
-    fields = {f.name: f.doc for f in env_docs.parse_rust().structs["EnvConfig"].fields}
-    assert "max_episode_steps" in fields["dt"]
-    assert "dt" in fields["max_episode_steps"]
+    docs = {f["path"]: f["doc"] for f in rmp_gym.EnvConfig.fields()}
+    assert "max_episode_steps · dt" in docs["dt"]
+    assert "max_episode_steps · dt" in docs["max_episode_steps"]
+    table = rmp_gym.RMPBalanceEnv.__doc__ or ""
+    row = next(line for line in table.splitlines() if line.startswith("| ``dt`` |"))
+    assert "max_episode_steps · dt" in row

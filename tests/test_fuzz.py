@@ -39,7 +39,7 @@ settings.register_profile(
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-DEFAULT = rmp_gym.default_config()
+DEFAULT = rmp_gym.EnvConfig().to_dict()
 
 
 def _paths(d: Any, prefix: str = "") -> Iterator[str]:

@@ -205,7 +205,7 @@ def test_env_kwargs_scale_with_the_robot() -> None:
     """Forces ∝ m g, tilt torques ∝ m g ρ, lengths ∝ ρ: the scaled limits are the
     default task's, in units of the robot."""
     fit = humanoid.fit(humanoid.gymnasium_asset("humanoid.xml"))
-    c, d = fit.env_kwargs, rmp_gym.default_config()
+    c, d = fit.env_kwargs, rmp_gym.EnvConfig().to_dict()
     p = c["params"]
     m_g, rho = (6 * p["m_p"] + p["m_l"]) * p["g"], fit.com_height
     pd = d["params"]
@@ -219,7 +219,7 @@ def test_env_kwargs_scale_with_the_robot() -> None:
     assert p["rho_max"] / rho == pytest.approx(pd["rho_max"] / paper_rho)
     assert c["success"]["rho_error"] / rho == pytest.approx(d["success"]["rho_error"] / paper_rho)
     assert c["start"]["max_tilt_deg"] == d["start"]["max_tilt_deg"]
-    assert rmp_gym.make_config(c) == c  # complete and valid as it stands
+    assert rmp_gym.EnvConfig(c).to_dict() == c  # complete and valid as it stands
 
 
 def test_inertia_trajectory_reproduces_the_moments_over_a_motion() -> None:
@@ -276,11 +276,11 @@ def test_made_env_reports_the_time_limit_it_has() -> None:
     task's 1000); the vector env's too. ``gym.make(**fit.env_kwargs)`` alone did not."""
     fit = humanoid.fit(humanoid.gymnasium_asset("humanoid.xml"))
     steps = fit.env_kwargs["max_episode_steps"]
-    assert steps != rmp_gym.default_config()["max_episode_steps"]
+    assert steps != rmp_gym.EnvConfig().max_episode_steps
     env = fit.make_env()
     assert env.spec is not None and env.spec.max_episode_steps == steps
     assert env.unwrapped.config["max_episode_steps"] == steps
-    assert env.unwrapped.config == rmp_gym.make_config(fit.env_kwargs)
+    assert env.unwrapped.config == rmp_gym.EnvConfig(fit.env_kwargs).to_dict()
     venv = fit.make_env(num_envs=2)
     assert venv.unwrapped.config["max_episode_steps"] == steps
     # The TimeLimit truncates at the robot's length.

@@ -34,9 +34,9 @@ mujoco = pytest.importorskip(
 )
 
 from reference import mujoco_rmp as mr  # noqa: E402
-from rmp_gym import make_params, physics  # noqa: E402
+from rmp_gym import Params, physics  # noqa: E402
 
-P = make_params()
+P = Params().to_dict()
 M_TOTAL = 6 * P["m_p"] + P["m_l"]
 FIELDS = ("rho", "gamma_l", "omega_l", "omega_p", "s", "energy")
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from reference import numpy_rmp as nr
-from rmp_gym import RMPBalanceVectorEnv, make_params, physics
+from rmp_gym import Params, RMPBalanceVectorEnv, physics
 
 EPS = np.finfo(np.float64).eps
 N = 64
@@ -35,7 +35,7 @@ def _random_rotations(rng: np.random.Generator, n: int) -> np.ndarray:
 def _random_states(rng: np.random.Generator, n: int = N, model: str = "full") -> np.ndarray:
     """Valid flat states (ρ and s within the limits) with rates of order 1, far larger
     than the env's starts, so that every velocity term of the equations matters."""
-    p = make_params()
+    p = Params().to_dict()
     x = np.empty((n, 32))
     x[:, 0] = rng.uniform(p["rho_min"], p["rho_max"], n)
     x[:, 1] = rng.normal(0.0, 1.0, n)

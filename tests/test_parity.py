@@ -92,9 +92,9 @@ def test_actions_to_inputs_is_the_env_map(case: str) -> None:
     """``physics.actions_to_inputs`` is the map the envs apply (the reference above, bit
     for bit), for one action or a batch, under each task's actuator limits."""
     if case == "swing_up":
-        cfg = rmp_gym.preset_config("swing_up")
+        cfg = rmp_gym.EnvConfig.preset("swing_up").to_dict()
     elif case == "limits":
-        cfg = rmp_gym.make_config(action={"f_l": [-3.0, 40.0], "tau_l": [1.0, 2.0, 3.0]})
+        cfg = rmp_gym.EnvConfig(action={"f_l": [-3.0, 40.0], "tau_l": [1.0, 2.0, 3.0]}).to_dict()
     else:
         cfg = gym.make("RMPBalance-v0", **CASES[case]).unwrapped.config
     a = np.random.default_rng(2).uniform(-1.5, 1.5, (50, 7)).astype(np.float32)
@@ -103,7 +103,7 @@ def test_actions_to_inputs_is_the_env_map(case: str) -> None:
     for k in range(50):
         np.testing.assert_array_equal(u[k], action_to_input(a[k], cfg))
         np.testing.assert_array_equal(physics.actions_to_inputs(a[k], cfg), u[k])
-    # Keyword overrides merge into the defaults as make_config's.
+    # Keyword overrides merge into the defaults as EnvConfig's.
     np.testing.assert_array_equal(
         physics.actions_to_inputs(a, **{k: cfg[k] for k in ("action", "model")}), u
     )
@@ -240,7 +240,7 @@ def test_expert_gains_and_config() -> None:
     obs, _ = venv.reset(seed=1)
     task_gains = venv.config["gains"]
     assert (task_gains["k"], task_gains["gamma"]) == (3.0, 2.0)
-    paper_gains = rmp_gym.default_config()["gains"]
+    paper_gains = rmp_gym.Gains().to_dict()
     # The expert takes the task's gains by default (from the env or its config);
     # explicit gains are merged into the task's.
     for expert, gains in [
@@ -250,7 +250,7 @@ def test_expert_gains_and_config() -> None:
         (Theorem1Policy(None), paper_gains),
         (Theorem1Policy(), paper_gains),
     ]:
-        assert expert.gains == rmp_gym.make_gains(gains)
+        assert expert.gains == rmp_gym.Gains(gains).to_dict()
         actions = expert(obs)
         for i in range(8):
             law = physics.theorem1(decode(obs[i], expert.config), gains=gains)

@@ -58,7 +58,7 @@ def test_unstable_rates_are_proposition_2s() -> None:
 
 def test_two_dof_second_rest_state() -> None:
     sr = pf.second_rest_state()
-    a1, a2, a3 = rmp_gym.make_gains()["a"]
+    a1, a2, a3 = rmp_gym.Gains().to_dict()["a"]
     assert sr["V"] == pytest.approx(2 * (a1 + a2), abs=ROUND_OFF)
     on_page(f"V = 2 (a1 + a2) = {sr['V']:.1f}")
     assert sr["tilt_deg"] == pytest.approx(0.0, abs=1e-6)
@@ -81,7 +81,7 @@ def test_two_dof_second_rest_state() -> None:
 
 def test_env_starts_stay_on_the_targets_branch_below_the_rest_level() -> None:
     starts = pf.env_starts()
-    a1, a2, _ = rmp_gym.make_gains()["a"]
+    a1, a2, _ = rmp_gym.Gains().to_dict()["a"]
     for d in starts.values():
         assert d["min_cos_alpha"] > 0 and d["max_cos_beta"] < 0
         assert d["max_V"] < 2 * (a1 + a2)

@@ -80,7 +80,7 @@ def test_tuned_gains_and_conditions() -> None:
     record = policies.theorem1_tuned()
     assert record["success"] == 1.0 and set(record["gains"]) >= {"k", "gamma", "l_omega"}
     gains = policies.theorem1_tuned_gains()
-    assert rmp_gym.make_gains(gains)["k"] == gains["k"]
+    assert rmp_gym.Gains(gains).to_dict()["k"] == gains["k"]
     env = gym.make("RMPBalance-v0")
     obs, _ = env.reset(seed=1)
     expert = Theorem1Policy(env, gains=gains)
@@ -89,7 +89,7 @@ def test_tuned_gains_and_conditions() -> None:
         assert not terminated
     assert set(conditions.CONDITIONS) >= {"nominal", "saturation", "pushes", "mismatch", "noise"}
     for _, overrides, _ in conditions.CONDITIONS.values():
-        rmp_gym.make_config(**overrides)  # every condition is a valid configuration
+        rmp_gym.EnvConfig(**overrides)  # every condition is a valid configuration
     # The benchmark runs the package's conditions (one source).
     from training import benchmark
 
@@ -104,7 +104,7 @@ def test_robust_gains_reproduce_their_record() -> None:
 
     record = policies.theorem1_robust()
     gains = policies.theorem1_robust_gains()
-    assert rmp_gym.make_gains(gains) == gains  # a complete, valid set
+    assert rmp_gym.Gains(gains).to_dict() == gains  # a complete, valid set
     _, seen = score(gains, "robust")
     assert seen["success"] == record["success"]
     assert round(seen["mean_success"], 4) == record["mean_success"]
@@ -120,10 +120,12 @@ def test_residual_policy_acts_over_the_robust_gains() -> None:
     from training.benchmark import expert_variants
     from training.common import ROOT, load_config
 
-    gains = rmp_gym.make_gains(policies.theorem1_robust_gains())
+    gains = rmp_gym.Gains(policies.theorem1_robust_gains()).to_dict()
     cfg = load_config(ROOT / "configs" / "ppo_residual.yml", "RMPBalance-v0")
-    assert rmp_gym.make_gains(cfg["env_kwargs"]["gains"]) == gains
-    assert rmp_gym.make_gains(policies.metadata("ppo_residual")["env_kwargs"]["gains"]) == gains
+    assert rmp_gym.Gains(cfg["env_kwargs"]["gains"]).to_dict() == gains
+    assert (
+        rmp_gym.Gains(policies.metadata("ppo_residual")["env_kwargs"]["gains"]).to_dict() == gains
+    )
     env = rmp_gym.RMPBalanceVectorEnv(num_envs=1)
     variants = {name: make(env) for name, make in expert_variants().items()}
     obs, _ = env.reset(seed=3)

@@ -263,7 +263,7 @@ def _edit_data(change: Any) -> Any:
 
 
 def _spaces() -> Any:
-    return spaces_for(rmp_gym.make_config())
+    return spaces_for(rmp_gym.EnvConfig())
 
 
 @pytest.mark.parametrize(
@@ -311,7 +311,7 @@ _LIMITED = """
     from rmp_gym.artifacts import load_policy
     from rmp_gym.envs.common import spaces_for
     import rmp_gym
-    obs, act = spaces_for(rmp_gym.make_config())
+    obs, act = spaces_for(rmp_gym.EnvConfig())
     with open("/proc/self/statm") as f:
         mapped = int(f.read().split()[0]) * resource.getpagesize()
     limit = mapped + (1 << 30)  # 1 GiB beyond what is mapped now

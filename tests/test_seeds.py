@@ -201,7 +201,7 @@ def test_every_plot_takes_a_methods_colour_from_one_map(tmp_path: Path) -> None:
         "inputs": np.zeros((steps, 1, 7)),
         "t": np.arange(steps) * 0.02,
     }
-    cfg = __import__("rmp_gym").default_config()
+    cfg = __import__("rmp_gym").EnvConfig().to_dict()
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(plt.Figure, "savefig", grab)
         benchmark.envelope_plot(rows, tmp_path / "e.png")

@@ -169,7 +169,7 @@ def test_make_env_builds_the_training_task() -> None:
         policies.make_env(RESIDUAL, residual={"enabled": True})
     swing = policies.make_env("ppo_rmpswingup")
     assert swing.spec.id == "RMPSwingUp-v0"
-    assert swing.unwrapped.config == rmp_gym.preset_config("swing_up")
+    assert swing.unwrapped.config == rmp_gym.EnvConfig.preset("swing_up").to_dict()
 
 
 @pytest.mark.parametrize("name", policies.available())

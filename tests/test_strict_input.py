@@ -14,7 +14,6 @@ import pytest
 
 import rmp_gym
 from rmp_gym import RMPBalanceEnv, RMPBalanceVectorEnv, Theorem1Policy, _rmp_gym, physics
-from rmp_gym.config import dumps
 from rmp_gym.sb3 import RMPVecEnv
 
 ENV_ID = "RMPBalance-v0"
@@ -167,7 +166,7 @@ def test_physics_params_must_be_a_dict() -> None:
         lambda: physics.energy(x, params=[1]),
         lambda: physics.lyapunov(x, gains=[1]),
         lambda: physics.lyapunov(x, targets=(1,)),
-        lambda: rmp_gym.make_config(start=[1]),
+        lambda: rmp_gym.EnvConfig(start=[1]),
         lambda: RMPBalanceEnv(params="a"),
     ):
         with pytest.raises(TypeError, match="expected a dict"):
@@ -192,7 +191,7 @@ def test_tilt_needs_a_rotation(r_l: np.ndarray, why: str) -> None:
 def test_raw_bindings_read_fortran_ordered_arrays_by_index() -> None:
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (4, 7)).astype(np.float32)
-    cfg = dumps(rmp_gym.default_config())
+    cfg = rmp_gym.EnvConfig()
     fortran = np.asfortranarray(actions)
     assert not fortran.flags.c_contiguous
     np.testing.assert_array_equal(
@@ -211,7 +210,7 @@ def test_raw_bindings_read_fortran_ordered_arrays_by_index() -> None:
 
 
 def test_raw_expert_and_action_map_refuse_nan() -> None:
-    cfg = dumps(rmp_gym.default_config())
+    cfg = rmp_gym.EnvConfig()
     obs = np.zeros((2, 32), np.float32)
     obs[1, 5] = np.nan
     with pytest.raises(ValueError, match="obs"):

@@ -12,14 +12,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import rmp_gym
 from rmp_gym import (
+    EnvConfig,
     RMPBalanceVectorEnv,
     RMPSwingUpEnv,
     RMPSwingUpVectorEnv,
     Theorem1Policy,
     physics,
-    preset_config,
 )
 from rmp_gym.sb3 import RMPVecEnv
 
@@ -39,7 +38,7 @@ def _rotation(axis: Any, angle: float) -> np.ndarray:
 
 def _at_rest(r_l: np.ndarray) -> np.ndarray:
     """A state at rest with leg attitude ``r_l``, on the targets ρ_e and s_e."""
-    t = preset_config("swing_up")["targets"]
+    t = EnvConfig.preset("swing_up").to_dict()["targets"]
     x = physics.paper_initial_state().to_array().copy()
     sl = physics.STATE_SLICES
     x[sl["rho"]], x[sl["rho_dot"]] = t["rho_e"], 0.0
@@ -65,10 +64,10 @@ def test_registered_like_rmpbalance() -> None:
     spec = gym.spec(ENV_ID)
     assert spec.entry_point == "rmp_gym.envs:RMPSwingUpEnv"
     assert spec.vector_entry_point == "rmp_gym.envs:RMPSwingUpVectorEnv"
-    assert spec.max_episode_steps == preset_config("swing_up")["max_episode_steps"] == 2000
+    assert spec.max_episode_steps == EnvConfig.preset("swing_up").max_episode_steps == 2000
     env = gym.make(ENV_ID)
     assert isinstance(env.unwrapped, RMPSwingUpEnv)
-    assert env.unwrapped.config == preset_config("swing_up")
+    assert env.unwrapped.config == EnvConfig.preset("swing_up").to_dict()
     env.close()
     venv = gym.make_vec(ENV_ID, num_envs=3)
     assert isinstance(venv.unwrapped, RMPSwingUpVectorEnv)
@@ -76,8 +75,8 @@ def test_registered_like_rmpbalance() -> None:
 
 
 def test_is_rmpbalance_with_other_defaults() -> None:
-    swing, balance = preset_config("swing_up"), rmp_gym.default_config()
-    assert balance == preset_config("balance")
+    swing, balance = EnvConfig.preset("swing_up").to_dict(), EnvConfig().to_dict()
+    assert balance == EnvConfig.preset("balance").to_dict()
     assert not swing["terminate_on_fall"] and balance["terminate_on_fall"]
     assert swing["start"]["max_tilt_deg"] == 180.0
     assert swing["start"]["tilt_sampling"] == "sphere"
@@ -96,14 +95,14 @@ def test_is_rmpbalance_with_other_defaults() -> None:
 
 def test_a_fall_start_needs_the_fall_off() -> None:
     with pytest.raises(ValueError, match=r"start\.max_tilt_deg"):
-        rmp_gym.make_config(start={"max_tilt_deg": 120.0})  # falls at 90° by default
-    assert rmp_gym.make_config(terminate_on_fall=False, start={"max_tilt_deg": 120.0})
+        EnvConfig(start={"max_tilt_deg": 120.0})  # falls at 90° by default
+    assert EnvConfig(terminate_on_fall=False, start={"max_tilt_deg": 120.0}).to_dict()
     with pytest.raises(ValueError, match=r"start\.max_tilt_deg"):
         RMPSwingUpEnv(start={"max_tilt_deg": 180.5})
     with pytest.raises(ValueError, match="preset"):
-        preset_config("cartwheel")
+        EnvConfig.preset("cartwheel")
     with pytest.raises(TypeError, match="preset"):
-        preset_config(3)  # type: ignore[arg-type]
+        EnvConfig.preset(3)  # type: ignore[arg-type]
 
 
 def test_gymnasium_check_env() -> None:
@@ -141,7 +140,7 @@ def test_starts_cover_the_sphere_on_heldout_seeds() -> None:
 def test_the_lyapunov_bound_keeps_the_leg_within_its_limits() -> None:
     # The preset's k is chosen so that ½ k (ρ − ρ_e)² ≤ V(0) < 7.2 keeps ρ in its limits
     # along the unsaturated closed loop (V never increases, eq. 39).
-    cfg = preset_config("swing_up")
+    cfg = EnvConfig.preset("swing_up").to_dict()
     venv = RMPSwingUpVectorEnv(num_envs=50_000)
     _, info = venv.reset(seed=HELDOUT + 400_000)
     v0 = info["lyapunov"].max()
@@ -313,7 +312,7 @@ def test_single_env_matches_the_vector_env() -> None:
 
 
 def test_sb3_vec_env_with_the_swingup_config() -> None:
-    cfg = preset_config("swing_up")
+    cfg = EnvConfig.preset("swing_up").to_dict()
     sb3 = RMPVecEnv(num_envs=6, seed=21, **cfg)
     assert sb3.get_attr("config")[0] == cfg
     native = RMPSwingUpVectorEnv(num_envs=6)

@@ -134,22 +134,13 @@ def test_objects_are_immutable() -> None:
 
 def test_presets_and_their_errors() -> None:
     assert EnvConfig.preset("balance") == EnvConfig()
-    assert EnvConfig.preset("swing_up").to_dict() == rmp_gym.preset_config("swing_up")
+    assert EnvConfig.preset("swing_up") == EnvConfig.preset("balance").replace(
+        EnvConfig.preset("swing_up").to_dict()
+    )
     with pytest.raises(ValueError, match="preset"):
         EnvConfig.preset("cartwheel")
     with pytest.raises(TypeError, match="preset"):
         EnvConfig.preset(3)  # type: ignore[arg-type]
-
-
-def test_make_functions_are_the_typed_objects_as_dicts() -> None:
-    assert rmp_gym.make_params(m_l=0.9) == Params(m_l=0.9).to_dict()
-    assert rmp_gym.make_gains({"k": 2.0}) == Gains(k=2.0).to_dict()
-    assert rmp_gym.make_config(dt=0.01) == EnvConfig(dt=0.01).to_dict()
-    assert (
-        rmp_gym.make_config(EnvConfig(dt=0.01), substeps=4)
-        == EnvConfig(dt=0.01, substeps=4).to_dict()
-    )
-    assert rmp_gym.default_config() == EnvConfig().to_dict()
 
 
 # -- every rejected value names its field -----------------------------------------------
@@ -184,9 +175,10 @@ def test_every_type_error_names_its_field(kwargs: dict[str, Any], kind: type, me
     with pytest.raises(kind) as err:
         EnvConfig(**kwargs)
     assert str(err.value).startswith(message), str(err.value)
-    # the same through a physics call, an env and a dict-taking binding
-    with pytest.raises(kind, match=re.escape(message)):
-        rmp_gym.make_config(**kwargs)
+    # the same through an env (where None is the task's default) and a dict-taking binding
+    if None not in kwargs.values():
+        with pytest.raises(kind, match=re.escape(message)):
+            rmp_gym.RMPBalanceEnv(**kwargs)
     with pytest.raises(kind, match=re.escape(message)):
         _rmp_gym.observation_bounds(kwargs)
 

@@ -31,13 +31,7 @@ import numpy as np
 import yaml
 from tqdm import tqdm
 
-from rmp_gym import (
-    LQRPolicy,
-    MPPIPolicy,
-    Theorem1Policy,
-    make_config,
-    preset_config,
-)
+from rmp_gym import EnvConfig, LQRPolicy, MPPIPolicy, Theorem1Policy
 from rmp_gym import policies as policies_data
 from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS, push_envelope_condition
 from rmp_gym.evaluation import (
@@ -391,14 +385,14 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
             " seeds of each condition (a plan per control step: `results/mppi_speed.md`), "
             "not the envelope\n"
         )
-    succ = make_config()["success"]
+    succ = EnvConfig().success
     (out / "benchmark.md").write_text(
         f"{table}\nConditions ({args.episodes} seeded episodes each, seeds {args.seed}+i; "
         f"paper_start is one deterministic episode):\n{notes}\nSuccess: at the end of the "
         f"episode, tilt ≤ {succ['tilt_deg']}°, ‖Ω_L‖ ≤ {succ['omega_l']} rad/s and "
         f"|ρ − ρ_e| ≤ {succ['rho_error']} m; "
         f"falls: terminated by tilt ≥ 90° (never in RMPSwingUp-v0, which has no fall; "
-        f"its episodes are {preset_config('swing_up')['max_episode_steps']} steps); "
+        f"its episodes are {EnvConfig.preset('swing_up').max_episode_steps} steps); "
         f"limits: terminated by the leg-length, proof-mass or rate limits; settle: tilt "
         f"below {SETTLE_DEG}° for good (episodes that did not terminate); "
         f"effort: ∫‖(f_L − m g, τ_L, u_s)‖² dt (N², N²m², N²: distance from hovering); "
@@ -438,7 +432,7 @@ def main(argv: list[str] | None = None) -> list[dict[str, Any]]:
                 _, rec = run_episodes(policies[name], {}, 1, args.seed, True, 1, record=True)
                 assert rec is not None  # record=True
                 records[name] = rec
-        time_plots(records, make_config(), out / "time_plots.png")
+        time_plots(records, EnvConfig().to_dict(), out / "time_plots.png")
         envelope_plot(env_rows, out / "envelope.png")
     print(table)
     print(f"{len(ep_rows) + len(env_rows) * env_eps} episodes in {wall:.0f} s -> {out}/")

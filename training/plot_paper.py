@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rmp_gym import make_targets, physics
+from rmp_gym import Targets, physics
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -24,7 +24,7 @@ def main(argv: list[str] | None = None) -> None:
 
     tr = physics.paper_scenario()
     t, x, u = tr["t"], tr["states"], tr["inputs"]
-    tg = make_targets()
+    tg = Targets().to_dict()
     tilt = np.degrees(np.arctan2(np.hypot(x[:, 8], x[:, 9]), -x[:, 10]))
     r_pl = x[:, 14:23].reshape(-1, 3, 3)
     omega_p = x[:, 23:26] + np.einsum("nji,nj->ni", r_pl, x[:, 11:14])

@@ -174,7 +174,7 @@ SADDLES = {
 def saddle_escapes(n: int, threads: int, offsets_deg: tuple[float, ...]) -> str:
     """Time to the first balanced step from rest at ``offset`` from each saddle (a
     rotation about a random axis), ``ρ = ρ_e``, ``s = s_e``: the slowest starts."""
-    cfg = rmp_gym.preset_config("swing_up")
+    cfg = rmp_gym.EnvConfig.preset("swing_up").to_dict()
     e2 = np.asarray(cfg["targets"]["e2"])
     rng = np.random.default_rng(7)
     lines = [

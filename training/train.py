@@ -64,8 +64,8 @@ def make_venv(
     cfg: dict, n_envs: int, seed: int, training: bool, env_id: str = rmp_gym.ENV_ID
 ) -> VecNormalize:
     # The env id's task (its core preset), with the config file's env_kwargs merged in.
-    task = rmp_gym.preset_config(rmp_gym.TASKS[env_id], cfg.get("env_kwargs", {}))
-    venv = VecMonitor(RMPVecEnv(num_envs=n_envs, seed=seed, **task))
+    task = rmp_gym.EnvConfig.preset(rmp_gym.TASKS[env_id], cfg.get("env_kwargs", {}))
+    venv = VecMonitor(RMPVecEnv(num_envs=n_envs, seed=seed, config=task))
     norm = cfg.get("normalize") or {}
     return VecNormalize(
         venv,

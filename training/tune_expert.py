@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from rmp_gym import Theorem1Policy, make_gains
+from rmp_gym import Gains, Theorem1Policy
 from rmp_gym.conditions import CONDITIONS
 from rmp_gym.evaluation import run_episodes
 from training.benchmark import ROBUST_GAINS, TUNED_GAINS
@@ -46,7 +46,7 @@ GRIDS: dict[str, tuple[list[float], ...]] = {
 
 
 def candidates(objective: str = "nominal") -> Iterator[tuple[dict[str, float], dict[str, Any]]]:
-    base = make_gains()
+    base = Gains().to_dict()
     for k, lw, a, pg in itertools.product(*GRIDS[objective]):
         g = dict(base)
         g["k"] = base["k"] * k
@@ -55,7 +55,7 @@ def candidates(objective: str = "nominal") -> Iterator[tuple[dict[str, float], d
         g["a"] = (np.asarray(base["a"]) * a).tolist()
         g["p"] = (np.asarray(base["p"]) * pg).tolist()
         g["g"] = (np.asarray(base["g"]) * np.sqrt(pg)).tolist()
-        yield {"k_scale": k, "l_omega_scale": lw, "a_scale": a, "pg_scale": pg}, make_gains(g)
+        yield {"k_scale": k, "l_omega_scale": lw, "a_scale": a, "pg_scale": pg}, Gains(g).to_dict()
 
 
 def score(gains: dict[str, Any], objective: str) -> tuple[float, dict[str, Any]]:

@@ -26,7 +26,7 @@
 //! assert_eq!(dt.unit, "s");
 //! assert!(matches!(dt.bound, Bound::Range { min, max } if min == 1e-6 && max == 1.0));
 //! let start = EnvConfig::FIELDS.iter().find(|f| f.name == "start").unwrap();
-//! assert!(matches!(start.kind, Kind::Section(s) if s.iter().any(|f| f.name == "max_tilt_deg")));
+//! assert!(matches!(start.kind, Kind::Section { fields, .. } if fields.iter().any(|f| f.name == "max_tilt_deg")));
 //! ```
 
 use crate::error::{self, Result};
@@ -63,7 +63,12 @@ pub enum Kind {
     /// One name of a unit enum.
     Choice(&'static [ChoiceSpec]),
     /// A nested struct, with its own fields.
-    Section(&'static [FieldSpec]),
+    Section {
+        /// Its fields.
+        fields: &'static [FieldSpec],
+        /// The struct's doc comment.
+        doc: &'static str,
+    },
 }
 
 /// One variant of a unit enum, as a configuration names it.
@@ -292,7 +297,8 @@ macro_rules! config_struct {
         }
 
         impl $crate::fields::Field for $name {
-            const KIND: $crate::fields::Kind = $crate::fields::Kind::Section(Self::FIELDS);
+            const KIND: $crate::fields::Kind =
+                $crate::fields::Kind::Section { fields: Self::FIELDS, doc: concat!($($sdoc, "\n"),*) };
             fn check(&self, path: &str, _bound: &$crate::fields::Bound) -> $crate::error::Result<()> {
                 self.check_bounds(path)
             }
@@ -377,7 +383,7 @@ mod tests {
     fn spec_leaves(prefix: &str, fields: &[FieldSpec], out: &mut Vec<String>) {
         for f in fields {
             match f.kind {
-                Kind::Section(sub) => spec_leaves(&join(prefix, f.name), sub, out),
+                Kind::Section { fields: sub, .. } => spec_leaves(&join(prefix, f.name), sub, out),
                 _ => out.push(join(prefix, f.name)),
             }
         }
@@ -420,7 +426,8 @@ mod tests {
         fn walk(fields: &[FieldSpec]) {
             for f in fields {
                 assert!(!f.doc.trim().is_empty(), "{} has no doc", f.name);
-                if let Kind::Section(sub) = f.kind {
+                if let Kind::Section { fields: sub, doc } = f.kind {
+                    assert!(!doc.trim().is_empty(), "{} has no struct doc", f.name);
                     walk(sub);
                 }
             }

@@ -301,7 +301,7 @@ fn push_fields<'py>(
             Kind::Vector(n) => ("vector", vec![n]),
             Kind::Matrix => ("matrix", vec![3, 3]),
             Kind::Choice(_) => ("choice", vec![]),
-            Kind::Section(_) => ("section", vec![]),
+            Kind::Section { .. } => ("section", vec![]),
         };
         let d = PyDict::new(py);
         d.set_item("path", &path)?;
@@ -319,11 +319,18 @@ fn push_fields<'py>(
             }
         }
         d.set_item("choices", choices)?;
-        d.set_item("doc", doc_text(f.doc))?;
-        let section = if let Kind::Section(_) = f.kind { Some(default.cast::<PyDict>()?.clone()) } else { None };
+        match f.kind {
+            // A section's doc: the field's, then its struct's.
+            Kind::Section { doc, .. } => {
+                d.set_item("doc", format!("{}\n\n{}", doc_text(f.doc), doc_text(doc)))?
+            }
+            _ => d.set_item("doc", doc_text(f.doc))?,
+        }
+        let section =
+            if let Kind::Section { .. } = f.kind { Some(default.cast::<PyDict>()?.clone()) } else { None };
         d.set_item("default", &default)?;
         out.append(d)?;
-        if let (Kind::Section(sub), Some(sd)) = (f.kind, section) {
+        if let (Kind::Section { fields: sub, .. }, Some(sd)) = (f.kind, section) {
             push_fields(out, &path, sub, &sd)?;
         }
     }

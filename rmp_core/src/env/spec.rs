@@ -135,7 +135,7 @@ config_struct! {
         /// cost of chatter when set.
         pub action_rate: f64 = 0.0 => ("", Bound::NON_NEGATIVE),
         /// Weight of the success term: a cost of 1 at every step whose state fails the
-        /// episode's success test ([`SuccessCriteria`]: tilt, `‖Ω_L‖` and `|ρ − ρ_e|`), 0 inside
+        /// episode's success test ([`EnvConfig::success`]: tilt, `‖Ω_L‖` and `|ρ − ρ_e|`), 0 inside
         /// it. 0 by default; when set, the reward pays for what the benchmark counts, at every
         /// step rather than at the last one only.
         pub success: f64 = 0.0 => ("", Bound::NON_NEGATIVE),

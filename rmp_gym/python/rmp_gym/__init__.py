@@ -21,6 +21,7 @@ from rmp_gym import conditions, physics, policies
 from rmp_gym._rmp_gym import __version__
 from rmp_gym.config import (
     EnvConfig,
+    EnvConfigKwargs,
     Gains,
     Params,
     Targets,
@@ -40,6 +41,7 @@ from rmp_gym.physics import actions_to_inputs
 __all__ = [
     "TASKS",
     "EnvConfig",
+    "EnvConfigKwargs",
     "Gains",
     "LQRPolicy",
     "MPPIPolicy",
@@ -67,7 +69,7 @@ ENV_ID = "RMPBalance-v0"
 SWINGUP_ID = "RMPSwingUp-v0"
 
 #: Each registered env id and the core's preset of its configuration
-#: (``rmp_gym.preset_config(TASKS[env_id])``).
+#: (``rmp_gym.EnvConfig.preset(TASKS[env_id])``).
 TASKS = {ENV_ID: "balance", SWINGUP_ID: "swing_up"}
 
 if ENV_ID not in registry:
@@ -75,7 +77,7 @@ if ENV_ID not in registry:
         id=ENV_ID,
         entry_point="rmp_gym.envs:RMPBalanceEnv",
         vector_entry_point="rmp_gym.envs:RMPBalanceVectorEnv",
-        max_episode_steps=preset_config(TASKS[ENV_ID])["max_episode_steps"],
+        max_episode_steps=EnvConfig.preset(TASKS[ENV_ID]).max_episode_steps,
     )
 
 if SWINGUP_ID not in registry:

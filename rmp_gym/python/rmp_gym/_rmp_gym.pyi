@@ -14,6 +14,9 @@ from typing import Any, ClassVar, final
 
 import numpy as np
 from numpy.typing import NDArray
+from typing_extensions import Unpack
+
+from rmp_gym._config_kwargs import EnvConfigKwargs
 
 __all__ = [
     "ACT_DIM",
@@ -99,6 +102,16 @@ class _Typed:
         """Every field as plain Python values (a fresh dict; matrices as lists of rows);
         ``type(self)(d)`` rebuilds an equal object."""
 
+    @staticmethod
+    def fields() -> list[dict[str, Any]]:
+        """The core's spec of every field (``rmp_core::fields``), in its order, a
+        section's fields after it: one dict each with ``path`` (``"start.max_tilt_deg"``),
+        ``kind`` (``"float"``, ``"int"``, ``"bool"``, ``"vector"``, ``"matrix"``,
+        ``"choice"``, ``"section"``), ``shape``, ``unit``, ``bound`` (``{"kind": "range",
+        "min": ..., "max": ...}``, ``"positive"``, ``"count"``, ``"finite"``, ``"spd"``,
+        ``"spd_or_zero"``, ``"rotation"``, ``"any"``), ``choices`` (``[{"name", "doc"}]``),
+        ``doc`` and ``default``."""
+
     def __eq__(self, other: object, /) -> bool: ...
     def __getattr__(self, name: str, /) -> Any:
         """A field, as a fresh plain value (``EnvConfig``'s ``params``, ``gains`` and
@@ -146,12 +159,18 @@ class EnvConfig(_Typed):
     default task with ``values`` and the keyword ``changes`` merged in, nested sections
     key by key (``EnvConfig(action={"tau_l": [5, 5, 5]})``)."""
 
-    def __new__(cls, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig: ...
-    def replace(self, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig:
+    def __new__(
+        cls, values: _ConfigLike = None, /, **changes: Unpack[EnvConfigKwargs]
+    ) -> EnvConfig: ...
+    def replace(
+        self, values: _ConfigLike = None, /, **changes: Unpack[EnvConfigKwargs]
+    ) -> EnvConfig:
         """A new, validated ``EnvConfig`` with ``values`` and ``changes`` merged in."""
 
     @staticmethod
-    def preset(name: str, values: _ConfigLike = None, /, **changes: Any) -> EnvConfig:
+    def preset(
+        name: str, values: _ConfigLike = None, /, **changes: Unpack[EnvConfigKwargs]
+    ) -> EnvConfig:
         """A named task of the core (``"balance"``, ``"swing_up"``) with ``values`` and
         ``changes`` merged in."""
 

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from rmp_gym.config import default_config, preset_config
+from rmp_gym.config import EnvConfig
 
 
 def _halved_limits(preset: str | None = None) -> dict[str, Any]:
     """The actuator limits of the default task (or of ``preset``) halved about the
     midpoint of ``f_L``."""
-    a = (preset_config(preset) if preset else default_config())["action"]
+    a = (EnvConfig.preset(preset) if preset else EnvConfig()).action
     f0, f1 = a["f_l"]
     mid, half = 0.5 * (f0 + f1), 0.25 * (f1 - f0)
     return {

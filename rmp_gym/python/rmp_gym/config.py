@@ -16,7 +16,14 @@ Every physics function, the expert and the envs take these objects, or dicts (re
 Rust, once per call): ``physics.energy(x, params=Params(m_l=0.9))`` and
 ``physics.energy(x, params={"m_l": 0.9})`` give the same bits.
 
-``make_config``, ``make_params``, ... return the complete configuration as a plain dict.
+``EnvConfig.fields()`` (and ``Params.fields()``, ...) is the core's spec of every field:
+its path, kind, unit, bound, doc and default, from which the docs, the keyword types
+(:class:`EnvConfigKwargs`) and the bound tests are made.
+
+The dict builders ``make_config``, ``default_config``, ``preset_config``, ``make_params``,
+``make_gains`` and ``make_targets`` are deprecated aliases (``EnvConfig(...).to_dict()``,
+...), kept for one release.
+
 Envs report their configuration read-only (:func:`freeze`): editing it would change
 nothing in the env, so it raises ``TypeError``; ``copy.deepcopy`` (or :func:`thaw`) gives
 an editable plain copy, and runtime changes go through the envs' ``set_config``.
@@ -25,13 +32,16 @@ an editable plain copy, and runtime changes go through the envs' ``set_config``.
 from __future__ import annotations
 
 import copy
+import warnings
 from collections.abc import Mapping
 from typing import Any, NoReturn
 
+from rmp_gym._config_kwargs import EnvConfigKwargs
 from rmp_gym._rmp_gym import EnvConfig, Gains, Params, Targets
 
 __all__ = [
     "EnvConfig",
+    "EnvConfigKwargs",
     "FrozenDict",
     "FrozenList",
     "Gains",
@@ -120,28 +130,13 @@ def _merge(base: dict[str, Any], overrides: Any, field: str = "") -> dict[str, A
     return out
 
 
-def default_config() -> dict[str, Any]:
-    """The default task's configuration (a fresh copy)."""
-    return EnvConfig().to_dict()
-
-
-def preset_config(
-    name: str, config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
-) -> dict[str, Any]:
-    """The complete, validated configuration of a named task of the core
-    (``EnvConfig::preset``: ``"balance"``, RMPBalance-v0's defaults, or ``"swing_up"``,
-    RMPSwingUp-v0's), with ``config`` and keyword overrides merged in as by
-    :func:`make_config`. ``ValueError`` naming ``preset`` for an unknown name."""
-    return EnvConfig.preset(name, config, **overrides).to_dict()
-
-
-def make_config(
-    config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
-) -> dict[str, Any]:
-    """The complete, validated configuration as a dict: defaults (or the ``EnvConfig``
-    given), then ``config``, then keyword overrides, merged key by key (nested dicts
-    too). ``EnvConfig(config, **overrides)`` is the same, typed."""
-    return env_config(config, **overrides).to_dict()
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(
+        f"rmp_gym.{old} is deprecated (removed in 0.3): use {new}, the typed configuration "
+        "that every env, BatchEnv and physics function takes as it is",
+        DeprecationWarning,
+        stacklevel=3,
+    )
 
 
 def env_config(config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any) -> EnvConfig:
@@ -152,15 +147,43 @@ def env_config(config: Mapping[str, Any] | EnvConfig | None = None, **overrides:
     return EnvConfig(config, **overrides)
 
 
+# -- the dict builders: deprecated aliases of the typed classes, for one release ----------
+
+
+def default_config() -> dict[str, Any]:
+    """Deprecated: ``EnvConfig().to_dict()``."""
+    _deprecated("default_config()", "EnvConfig().to_dict()")
+    return EnvConfig().to_dict()
+
+
+def preset_config(
+    name: str, config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """Deprecated: ``EnvConfig.preset(name, config, **overrides).to_dict()``."""
+    _deprecated("preset_config(...)", "EnvConfig.preset(name, config, **overrides)")
+    return EnvConfig.preset(name, config, **overrides).to_dict()
+
+
+def make_config(
+    config: Mapping[str, Any] | EnvConfig | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """Deprecated: ``EnvConfig(config, **overrides).to_dict()`` (``config.replace(...)``
+    for an ``EnvConfig``)."""
+    _deprecated("make_config(...)", "EnvConfig(config, **overrides)")
+    return env_config(config, **overrides).to_dict()
+
+
 def make_params(
     params: Mapping[str, Any] | Params | None = None, **overrides: Any
 ) -> dict[str, Any]:
-    """Complete, validated physical parameters (defaults: the paper's Section 5)."""
+    """Deprecated: ``Params(params, **overrides).to_dict()``."""
+    _deprecated("make_params(...)", "Params(params, **overrides)")
     return Params(params, **overrides).to_dict()
 
 
 def make_gains(gains: Mapping[str, Any] | Gains | None = None, **overrides: Any) -> dict[str, Any]:
-    """Complete, validated Theorem 1 gains (defaults: the paper's Section 5)."""
+    """Deprecated: ``Gains(gains, **overrides).to_dict()``."""
+    _deprecated("make_gains(...)", "Gains(gains, **overrides)")
     return Gains(gains, **overrides).to_dict()
 
 
@@ -169,14 +192,8 @@ def make_targets(
     params: Mapping[str, Any] | Params | None = None,
     **overrides: Any,
 ) -> dict[str, Any]:
-    """Complete, validated targets ``rho_e``, ``s_e``, ``e2`` (checked against ``params``)."""
+    """Deprecated: ``Targets(targets, **overrides)``, then ``.validate(params)``."""
+    _deprecated("make_targets(...)", "Targets(targets, **overrides).validate(params)")
     t = Targets(targets, **overrides)
     t.validate(params)
     return t.to_dict()
-
-
-def dumps(d: Any) -> Any:
-    """Deprecated, and no longer JSON: the compiled module takes typed objects and dicts
-    itself, so this returns ``d`` unchanged. Kept for callers written against the old
-    JSON transport (``sb3.py``, ``training/``) until they drop the call."""
-    return d

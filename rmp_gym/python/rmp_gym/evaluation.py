@@ -58,7 +58,7 @@ from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym, physics
 from rmp_gym.conditions import CONDITIONS, SWINGUP_CONDITIONS
-from rmp_gym.config import preset_config
+from rmp_gym.config import EnvConfig
 from rmp_gym.envs import RMPBalanceVectorEnv
 from rmp_gym.experts import Theorem1Policy
 
@@ -140,7 +140,7 @@ def condition(name: str) -> tuple[str, dict[str, Any], bool]:
     a swing-up condition's overrides are RMPSwingUp-v0's preset with its own merged in."""
     if name in SWINGUP_CONDITIONS:
         desc, overrides, paper = SWINGUP_CONDITIONS[name]
-        return desc, preset_config("swing_up", overrides), paper
+        return desc, EnvConfig.preset("swing_up", overrides).to_dict(), paper
     if name in CONDITIONS:
         return CONDITIONS[name]
     known = [*CONDITIONS, *SWINGUP_CONDITIONS]

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import EnvConfig, Gains, make_config, thaw
+from rmp_gym.config import EnvConfig, Gains, thaw
 
 __all__ = ["Theorem1Policy"]
 
@@ -142,11 +142,11 @@ def _config_of(source: Any, who: str = "Theorem 1") -> dict[str, Any]:
     env or an SB3 ``VecEnv`` (wrapped or not); every env of a vector env must run the
     same task. ``who``: the controller named when a wrapper is refused."""
     if source is None:
-        return make_config()
+        return EnvConfig().to_dict()
     if isinstance(source, EnvConfig):
         return source.to_dict()
     if isinstance(source, Mapping):
-        return make_config(thaw(source))
+        return EnvConfig(thaw(source)).to_dict()
     sb3 = _sb3_vec_env_types()
     configs: list[Any]
     unwrapped: Any

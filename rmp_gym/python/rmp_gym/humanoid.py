@@ -117,7 +117,7 @@ except ImportError as exc:  # pragma: no cover - exercised only without mujoco
     ) from exc
 
 from rmp_gym import physics
-from rmp_gym.config import default_config, make_config, make_params
+from rmp_gym.config import EnvConfig, Params
 
 __all__ = [
     "MAX_MOTION_SAMPLES",
@@ -136,7 +136,7 @@ __all__ = [
 #: ``F``: MuJoCo's z-up world axes to the paper's {I} (``e3`` along gravity), π about x.
 WORLD_TO_RMP = np.diag([1.0, -1.0, -1.0])
 
-_DEFAULT = default_config()
+_DEFAULT = EnvConfig().to_dict()
 _PAPER_RHO_E = float(_DEFAULT["targets"]["rho_e"])
 _PAPER_MASS = 6.0 * float(_DEFAULT["params"]["m_p"]) + float(_DEFAULT["params"]["m_l"])
 _PAPER_G = float(_DEFAULT["params"]["g"])
@@ -297,7 +297,7 @@ def _robot_inertia(model: mujoco.MjModel, data: mujoco.MjData) -> RobotInertia:
 class HumanoidFit:
     """An RMP fitted to a robot (see :func:`fit`).
 
-    :ivar params: the RMP parameters (complete, validated, as ``make_params``).
+    :ivar params: the RMP parameters (complete, validated, as ``Params(...).to_dict()``).
     :ivar state: the matching equilibrium: upright (``R_L = E2``), ``ρ`` = CoM height,
         ``R_PL`` aligning track ``i`` with the ``i``-th principal axis (ascending moments),
         ``s`` reproducing the moments, at rest.
@@ -478,7 +478,7 @@ def fit(
         raise ValueError(f"params.rho_min: the CoM height {rho:.4g} m < rho_min = {lo_r} m")
     if rho > hi_r:
         raise ValueError(f"params.rho_max: the CoM height {rho:.4g} m > rho_max = {hi_r} m")
-    params = make_params(
+    params = Params(
         m_l=m_l,
         m_p=m_p,
         j_l0=0.5 * j0 * np.eye(3),
@@ -494,7 +494,7 @@ def fit(
         rho_max=hi_r,
         s_min=lo_s,
         s_max=hi_s,
-    )
+    ).to_dict()
 
     e2 = np.asarray(_DEFAULT["targets"]["e2"], dtype=np.float64)
     state = physics.State(rho=rho, r_l=e2.copy(), r_pl=e2.T @ axes_rmp, s=s.copy())
@@ -567,7 +567,7 @@ def _env_kwargs(
     a3 = max(a_tilt, a_spin[1] * a[2] / a[1])  # keep a3 > a2 > a1 > 0
     tau = np.asarray(d["action"]["tau_l"], dtype=np.float64)
     tau_l = [tau[0] * force * length, tau[1] * force * length, tau[2] * spin / time**2]
-    config = make_config(
+    config = EnvConfig(
         params=params,
         targets={"rho_e": state.rho, "s_e": s_e.tolist(), "e2": d["targets"]["e2"]},
         max_episode_steps=round(d["max_episode_steps"] * time),
@@ -600,7 +600,7 @@ def _env_kwargs(
             "p": _scaled(gains["p"], pair / time**2),
             "g": _scaled(gains["g"], pair / time),
         },
-    )
+    ).to_dict()
     return config
 
 

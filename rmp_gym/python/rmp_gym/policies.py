@@ -249,10 +249,10 @@ class ShippedPolicy:
         """The complete configuration of the task the policy was trained on: its env id's
         preset with the card's ``env_kwargs`` merged in."""
         from rmp_gym import TASKS
-        from rmp_gym.config import preset_config
+        from rmp_gym.config import EnvConfig
 
         task = TASKS.get(self.env_id or "", "balance")
-        return preset_config(task, **env_kwargs_of(self.metadata))
+        return EnvConfig.preset(task, **env_kwargs_of(self.metadata)).to_dict()
 
     def make_env(self, num_envs: int | None = None, **overrides: Any) -> Any:
         """The env the policy was trained for, see :func:`make_env`."""
@@ -266,7 +266,7 @@ class ShippedPolicy:
         trained task's: the policy's expert term is then not the env's). The env is any
         that :class:`rmp_gym.Theorem1Policy` takes (wrapped or not, single or vector,
         Gymnasium's or SB3's), with raw observations."""
-        from rmp_gym.config import make_gains
+        from rmp_gym.config import Gains
         from rmp_gym.experts import _config_of
 
         config = _config_of(env)
@@ -297,7 +297,7 @@ class ShippedPolicy:
         residual = {"enabled": False, "scale": 1.0, **want.get("residual", {})}
         if config["residual"] != residual:
             missing.append(f"residual={residual}")
-        if "gains" in want and config["gains"] != make_gains(want["gains"]):
+        if "gains" in want and config["gains"] != Gains(want["gains"]).to_dict():
             missing.append("gains=<the card's>")
         if missing:
             raise ValueError(
@@ -377,10 +377,10 @@ def load(name: str, *, expert: ExpertSide = "policy") -> ShippedPolicy:
         raise ImportError(
             'rmp_gym.policies.load needs stable-baselines3: pip install "rmp-gym[sb3]"'
         ) from e
-    from rmp_gym.config import make_config
+    from rmp_gym.config import EnvConfig
     from rmp_gym.envs.common import spaces_for
 
-    obs_space, act_space = spaces_for(make_config(**env_kwargs_of(info)))
+    obs_space, act_space = spaces_for(EnvConfig(**env_kwargs_of(info)))
     model = load_policy(model_path, obs_space, act_space)
     vn_path = POLICY_DIR / (name + VECNORMALIZE_SUFFIX)
     # check_files: the statistics exist exactly when SHA256SUMS lists them.
@@ -505,7 +505,7 @@ def theorem1_tuned() -> dict[str, Any]:
 
 def theorem1_tuned_gains() -> dict[str, Any]:
     """Theorem 1's gains tuned for RMPBalance-v0 (a ``gains`` dict for
-    :class:`rmp_gym.Theorem1Policy` or ``make_gains``)."""
+    :class:`rmp_gym.Theorem1Policy` or ``Gains``)."""
     return dict(theorem1_tuned()["gains"])
 
 
@@ -520,5 +520,5 @@ def theorem1_robust_gains() -> dict[str, Any]:
     """Theorem 1's gains tuned for the benchmark's disturbances on RMPBalance-v0 (a
     smaller attitude gain than :func:`theorem1_tuned_gains`, so less ankle torque from
     sensor noise); a ``gains`` dict for :class:`rmp_gym.Theorem1Policy` or
-    ``make_gains``."""
+    ``Gains``."""
     return dict(theorem1_robust()["gains"])

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from copy import deepcopy
-from typing import Any, SupportsIndex
+from typing import TYPE_CHECKING, Any, SupportsIndex
 
 import gymnasium as gym
 import numpy as np
@@ -45,7 +45,8 @@ from numpy.typing import NDArray
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import EnvConfig, dumps, make_config
+from rmp_gym._config_kwargs import EnvConfigKwargs
+from rmp_gym.config import EnvConfig
 from rmp_gym.envs.base import PerEnvAccess
 from rmp_gym.envs.checks import (
     check_actions,
@@ -57,12 +58,15 @@ from rmp_gym.envs.checks import (
 from rmp_gym.envs.common import (
     INFO_KEYS,
     REASONS,
-    config_keywords,
+    config_from,
     random_seed,
     reason_strings,
     render_fps,
     spaces_for,
 )
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["RMPVecEnv", "StepInfos"]
 
@@ -160,7 +164,8 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         ``lyapunov``, ``energy``, ``is_success``, ``reason``, ``TimeLimit.truncated``), not
         only the ended envs' (default ``False``: see the module; the same quantities are
         always in :attr:`step_infos`).
-    :param model: ... ``residual``: the ``EnvConfig`` fields, keyword-only, as
+    :param config: a whole configuration (an ``EnvConfig`` or a dict), keyword-only.
+    :param overrides: one keyword per ``EnvConfig`` field, as
         :class:`rmp_gym.RMPBalanceEnv`'s (its table; ``None``: the default).
 
     ``set_options({"state": s})`` (or a list of one dict per env) starts those envs from
@@ -178,37 +183,20 @@ class RMPVecEnv(PerEnvAccess, VecEnv):
         full_infos: bool = False,
         *,
         config: EnvConfig | Mapping[str, Any] | None = None,
-        model: str | None = None,
-        params: Mapping[str, Any] | None = None,
-        targets: Mapping[str, Any] | None = None,
-        integrator: str | None = None,
-        dt: float | None = None,
-        substeps: int | None = None,
-        max_episode_steps: int | None = None,
-        terminate_on_fall: bool | None = None,
-        action: Mapping[str, Any] | None = None,
-        start: Mapping[str, Any] | None = None,
-        randomization: Mapping[str, Any] | None = None,
-        pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float | None = None,
-        reward: Mapping[str, Any] | None = None,
-        success: Mapping[str, Any] | None = None,
-        gains: Mapping[str, Any] | None = None,
-        residual: Mapping[str, Any] | None = None,
-        **unknown: Any,
+        **overrides: Unpack[EnvConfigKwargs],
     ) -> None:
-        config = config_keywords(locals(), unknown)
+        env_config = config_from(config, overrides)
         num_envs = check_count(num_envs, "num_envs")
         if not isinstance(full_infos, bool):
             raise TypeError(f"full_infos: expected a bool, got {type(full_infos).__name__}")
         self.full_infos = full_infos
         threads = check_count(threads, "threads")
         checked_seed = check_seed(seed, num_envs - 1)
-        self._init_config(make_config(**config))
+        self._init_config(env_config)
         self.render_mode = render_mode
-        obs_space, act_space = spaces_for(self._config)
+        obs_space, act_space = spaces_for(self._env_config)
         base = random_seed() if checked_seed is None else checked_seed
-        self._core = _rmp_gym.BatchEnv(dumps(self._config), num_envs, base, "same_step", threads)
+        self._core = _rmp_gym.BatchEnv(self._env_config, num_envs, base, "same_step", threads)
         self._actions: NDArray[np.float32] | None = None
         self._renderer: Any = None
         self._init_render_options(render_options)

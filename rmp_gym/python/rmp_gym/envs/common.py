@@ -4,6 +4,7 @@ The front ends' common base classes are in :mod:`rmp_gym.envs.base`."""
 
 from __future__ import annotations
 
+import re
 import secrets
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
@@ -91,71 +92,38 @@ def changed_fields(old: Any, new: Any, path: str = "") -> list[str]:
 
 # -- the constructors' configuration keywords ----------------------------------------------
 
-CONFIG_FIELDS: dict[str, tuple[str, str]] = {
-    "model": ("str", '``"full"``, ``"fixed_masses"`` (``s`` held), ``"two_dof_ankle"``'),
-    "params": ("dict", "physical parameters (Section 5's); merged key by key"),
-    "targets": ("dict", "``rho_e``, ``s_e`` and the upright attitude ``e2``"),
-    "integrator": ("str", '``"rkmk4"`` (on SO(3)) or ``"rk4"``'),
-    "dt": (
-        "float",
-        "control step (s); ``metadata['render_fps'] = 1/dt``; an episode lasts "
-        "``max_episode_steps · dt``: change both (a ``dt`` alone is warned of)",
-    ),
-    "substeps": ("int", "integrator steps per control step"),
-    "max_episode_steps": (
-        "int",
-        "truncation (in control steps, so ``max_episode_steps · dt`` seconds), when the env "
-        "truncates itself",
-    ),
-    "terminate_on_fall": ("bool", "end the episode when the tilt reaches 90°"),
-    "action": ("dict", "actuator limits ``f_l`` (N), ``tau_l`` (N·m), ``u_s`` (N)"),
-    "start": ("dict", "the start distribution (tilt, spreads, rates)"),
-    "randomization": ("dict", "``mass_frac``, ``inertia_frac``, ``actuator_frac``"),
-    "pushes": ("dict", "random impulses: ``probability``, ``impulse``"),
-    "obs_noise_std": ("float", "Gaussian observation noise"),
-    "reward": ("dict", "weights and scales of the reward's terms"),
-    "success": ("dict", "the ``is_success`` thresholds"),
-    "gains": ("dict", "Theorem 1's gains (the expert's, the residual's)"),
-    "residual": ("dict", "``enabled``, ``scale``: act on top of Theorem 1"),
-}
-"""Every ``EnvConfig`` field, in the core's order, with its type and meaning: the
-keyword-only parameters of every env constructor (a test keeps both lists equal to the
-core's fields)."""
-
 
 class EpisodeDurationWarning(UserWarning):
     """``dt`` was changed without ``max_episode_steps``: an episode lasts
     ``max_episode_steps · dt`` seconds, so its duration changed with it."""
 
 
-def _given(out: Mapping[str, Any], name: str) -> Any:
+def _given(config: Any, overrides: Mapping[str, Any], name: str) -> Any:
     """A field a constructor was given, as a keyword or in a ``config`` dict."""
-    if out.get(name) is not None:
-        return out[name]
-    config = out.get("config")
+    if overrides.get(name) is not None:
+        return overrides[name]
     return config.get(name) if isinstance(config, Mapping) else None
 
 
-def warn_episode_duration(out: Mapping[str, Any], preset: str = "balance") -> None:
+def warn_episode_duration(
+    config: Any, overrides: Mapping[str, Any], task: EnvConfig, stacklevel: int = 4
+) -> None:
     """Warn (:class:`EpisodeDurationWarning`) when ``dt`` is set to another value than the
     task's without ``max_episode_steps``: the episode's length in steps stays, so its
     duration in seconds changes (at ``dt = 0.01`` the default 1000 steps are 10 s, not
     20 s). A whole ``EnvConfig`` given as ``config`` is a complete task, not warned of."""
-    from rmp_gym.config import preset_config
-
-    if isinstance(out.get("config"), EnvConfig):
+    if isinstance(config, EnvConfig):
         return
-    dt = _given(out, "dt")
-    if dt is None or _given(out, "max_episode_steps") is not None:
+    dt = _given(config, overrides, "dt")
+    if dt is None or _given(config, overrides, "max_episode_steps") is not None:
         return
-    task = preset_config(preset)
-    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task["dt"]:
+    if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task.dt:
         return  # the task's own, or a bad type, which the config refuses naming it
     try:
         EnvConfig(dt=dt)
     except ValueError:
         return  # out of bounds (dt ≥ MIN_DT, ≤ MAX_DT): the config refuses it, naming it
-    steps, base = task["max_episode_steps"], task["dt"]
+    steps, base = task.max_episode_steps, task.dt
     import warnings
 
     warnings.warn(
@@ -166,37 +134,62 @@ def warn_episode_duration(out: Mapping[str, Any], preset: str = "balance") -> No
         "truncates, and in config={'max_episode_steps': N}, so that the env's config "
         "reports it",
         EpisodeDurationWarning,
-        stacklevel=4,
+        stacklevel=stacklevel,
     )
 
 
-def config_keywords(
-    given: Mapping[str, Any], unknown: Mapping[str, Any], preset: str = "balance"
-) -> dict[str, Any]:
-    """The configuration a constructor was given: ``config`` (a whole ``EnvConfig`` or
-    dict) and each ``EnvConfig`` keyword of its ``locals()`` that is not ``None``
-    (``None``: the task's default, or ``config``'s), then any ``unknown`` keyword, which
-    the ``EnvConfig`` refuses naming it. A ``dt`` without ``max_episode_steps`` is warned
-    of (:func:`warn_episode_duration`, against the task ``preset``'s defaults)."""
-    names = ("config", *CONFIG_FIELDS)
-    out = {k: given[k] for k in names if given.get(k) is not None}
-    out.update(unknown)
-    warn_episode_duration(out, preset)
+def config_from(
+    config: EnvConfig | Mapping[str, Any] | None,
+    overrides: Mapping[str, Any],
+    preset: str = "balance",
+) -> EnvConfig:
+    """The configuration a constructor was given, read once: the task ``preset``
+    (``EnvConfig.preset``), then ``config`` (a whole ``EnvConfig``, or a dict merged in
+    key by key), then each keyword of ``overrides`` that is not ``None`` (``None``: the
+    default). An unknown keyword or a bad value is the ``EnvConfig``'s ``ValueError``/
+    ``TypeError`` naming it. A ``dt`` without ``max_episode_steps`` is warned of
+    (:func:`warn_episode_duration`)."""
+    given = {k: v for k, v in overrides.items() if v is not None}
+    out = EnvConfig.preset(preset, config, **given)
+    warn_episode_duration(config, given, EnvConfig.preset(preset), stacklevel=4)
     return out
 
 
-def keyword_table(defaults: Mapping[str, Any]) -> str:
-    """The Type/Default/Description table of the configuration keywords, with the
-    defaults of a task (a section's default: its entries, merged into by a dict)."""
+def _type_name(field: Mapping[str, Any]) -> str:
+    kind = field["kind"]
+    return {"choice": "str", "section": "dict"}.get(kind, kind)
+
+
+def _summary(field: Mapping[str, Any], fields: list[dict[str, Any]]) -> str:
+    """A field's doc, first paragraph, with its choices or a section's keys."""
+    text = " ".join(field["doc"].split("\n\n", 1)[0].split())
+    text = re.sub(r"\[`(?:\w+::)*(\w+)`\]", r"`\1`", text)
+    if field["kind"] == "choice":
+        text += " One of " + ", ".join(f'``"{c["name"]}"``' for c in field["choices"]) + "."
+    elif field["kind"] == "section":
+        prefix = field["path"] + "."
+        keys = [f["path"][len(prefix) :] for f in fields if f["path"].startswith(prefix)]
+        text += " Keys: " + ", ".join(f"``{k}``" for k in keys) + "."
+    return text.replace("|", "\\|")
+
+
+def keyword_table(defaults: EnvConfig) -> str:
+    """The Type/Default/Description table of the configuration keywords, one row per
+    top-level field of the core's spec (``EnvConfig.fields()``), with the defaults of a
+    task (a section's default: its entries, merged into by a dict)."""
+    fields = list(EnvConfig.fields())
+    values = defaults.to_dict()
     rows = ["| Parameter | Type | Default | Description |", "|---|---|---|---|"]
-    for name, (kind, what) in CONFIG_FIELDS.items():
-        value = defaults[name]
+    for f in fields:
+        if "." in f["path"]:
+            continue
+        value = values[f["path"]]
         shown = "the task's (see ``config``)" if isinstance(value, Mapping) else f"``{value!r}``"
-        rows.append(f"| ``{name}`` | ``{kind}`` | {shown} | {what} |")
+        rows.append(f"| ``{f['path']}`` | ``{_type_name(f)}`` | {shown} | {_summary(f, fields)} |")
     return "\n".join(rows)
 
 
-def with_keyword_table(doc: str | None, defaults: Mapping[str, Any]) -> str:
+def with_keyword_table(doc: str | None, defaults: EnvConfig) -> str:
     """An env's docstring with its keyword table (:func:`keyword_table`) ending the
     Arguments section (before ``## Vectorized environment``), as Gymnasium's MuJoCo envs
     tabulate theirs."""

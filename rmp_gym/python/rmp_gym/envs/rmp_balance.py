@@ -94,14 +94,11 @@ per env, of the final step for an ended episode.
 
 ## Arguments
 
-Any field of the Rust ``EnvConfig`` as a keyword, nested dicts merged into the defaults:
-``model`` (``"full"``, ``"fixed_masses"``, ``"two_dof_ankle"``), ``params``, ``targets``,
-``gains``, ``integrator``, ``dt`` (0.02), ``substeps`` (2), ``max_episode_steps``,
-``action``, ``start``, ``randomization`` (``mass_frac``, ``inertia_frac``, ``actuator_frac``,
-``noise_frac``), ``pushes``
-(``probability``, ``impulse``), ``obs_noise_std``, ``reward``, ``success``; and
-``render_mode="rgb_array"`` (``metadata["render_fps"]`` is ``1/dt``: one frame per control
-step, as Gymnasium's MuJoCo envs) with ``render_options``, a dict of frame options (not
+Every field of the core's ``EnvConfig`` as a keyword (the table below, made from
+``EnvConfig.fields()``), nested dicts merged into the defaults, or a whole configuration
+as ``config=`` (an ``EnvConfig`` or a dict); and ``render_mode="rgb_array"``
+(``metadata["render_fps"]`` is ``1/dt``: one frame per control step, as Gymnasium's
+MuJoCo envs) with ``render_options``, a dict of frame options (not
 part of ``config``): ``width``, ``height`` (pixels, default 480), ``camera`` (``"oblique"``,
 ``"front"``, ``"side"``, ``"top"``) or ``azimuth_deg``/``elevation_deg``/``distance``,
 ``show_tilt_bar``, ``overlay=True`` (the episode's time, the tilt in degrees and
@@ -135,7 +132,7 @@ be ints. For stable-baselines3 use ``rmp_gym.sb3.RMPVecEnv``.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -144,7 +141,8 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from rmp_gym import _rmp_gym
-from rmp_gym.config import EnvConfig, default_config, env_config
+from rmp_gym._config_kwargs import EnvConfigKwargs
+from rmp_gym.config import EnvConfig
 from rmp_gym.envs.base import CoreBacked, PerEnvAccess
 from rmp_gym.envs.checks import (
     check_actions,
@@ -158,7 +156,7 @@ from rmp_gym.envs.common import (
     INFO_KEYS,
     NO_LIMIT,
     REASONS,
-    config_keywords,
+    config_from,
     random_seed,
     reason_strings,
     render_fps,
@@ -166,10 +164,13 @@ from rmp_gym.envs.common import (
     with_keyword_table,
 )
 
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
+
 __all__ = ["RMPBalanceEnv", "RMPBalanceVectorEnv", "autoreset_mode_of", "vector_infos"]
 
-_DEFAULTS = default_config()
-"""The core's default task: the defaults the constructors' signatures show."""
+_DEFAULTS = EnvConfig()
+"""The core's default task: the defaults the constructors' keyword table shows."""
 
 # Gymnasium's AutoresetMode values are "NextStep", ...; the core's names are snake_case.
 _CORE_MODES = {
@@ -201,31 +202,14 @@ class RMPBalanceEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], CoreBacke
         render_options: Mapping[str, Any] | None = None,
         *,
         config: EnvConfig | Mapping[str, Any] | None = None,
-        model: str | None = None,
-        params: Mapping[str, Any] | None = None,
-        targets: Mapping[str, Any] | None = None,
-        integrator: str | None = None,
-        dt: float | None = None,
-        substeps: int | None = None,
-        max_episode_steps: int | None = None,
-        terminate_on_fall: bool | None = None,
-        action: Mapping[str, Any] | None = None,
-        start: Mapping[str, Any] | None = None,
-        randomization: Mapping[str, Any] | None = None,
-        pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float | None = None,
-        reward: Mapping[str, Any] | None = None,
-        success: Mapping[str, Any] | None = None,
-        gains: Mapping[str, Any] | None = None,
-        residual: Mapping[str, Any] | None = None,
-        **unknown: Any,
+        **overrides: Unpack[EnvConfigKwargs],
     ) -> None:
-        config = config_keywords(locals(), unknown)
+        env_config = config_from(config, overrides)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
         self.render_mode = render_mode
         self._core_truncation_off = False
-        self._init_config(env_config(**config))
+        self._init_config(env_config)
         self.metadata = {**self.metadata, "render_fps": render_fps(self._config["dt"])}
         self.observation_space, self.action_space = spaces_for(self._env_config)  # type: ignore[assignment]
         self._core = _rmp_gym.BatchEnv(self._env_config, 1, random_seed(), "disabled", 1)
@@ -347,8 +331,8 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
     ``i`` (of the envs reset), every row validated before anything changes. Any other
     key is refused.
 
-    The configuration keywords (``model`` ... ``residual``, keyword-only) are
-    :class:`RMPBalanceEnv`'s (see its table).
+    The configuration keywords (``config=`` and one per ``EnvConfig`` field,
+    keyword-only) are :class:`RMPBalanceEnv`'s (see its table).
 
     ``call``, ``get_attr`` and ``set_attr`` behave as ``SyncVectorEnv``'s over single
     envs: ``get_attr("state")`` gives each env's state, ``call("set_config", ...)``
@@ -371,26 +355,9 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         threads: int = 1,
         *,
         config: EnvConfig | Mapping[str, Any] | None = None,
-        model: str | None = None,
-        params: Mapping[str, Any] | None = None,
-        targets: Mapping[str, Any] | None = None,
-        integrator: str | None = None,
-        dt: float | None = None,
-        substeps: int | None = None,
-        max_episode_steps: int | None = None,
-        terminate_on_fall: bool | None = None,
-        action: Mapping[str, Any] | None = None,
-        start: Mapping[str, Any] | None = None,
-        randomization: Mapping[str, Any] | None = None,
-        pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float | None = None,
-        reward: Mapping[str, Any] | None = None,
-        success: Mapping[str, Any] | None = None,
-        gains: Mapping[str, Any] | None = None,
-        residual: Mapping[str, Any] | None = None,
-        **unknown: Any,
+        **overrides: Unpack[EnvConfigKwargs],
     ) -> None:
-        config = config_keywords(locals(), unknown)
+        env_config = config_from(config, overrides)
         mode = autoreset_mode_of(autoreset_mode)
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode: {render_mode!r} is not one of ['rgb_array']")
@@ -398,7 +365,7 @@ class RMPBalanceVectorEnv(VectorEnv, PerEnvAccess):
         threads = check_count(threads, "threads")
         self.render_mode = render_mode
         self.autoreset_mode = mode
-        self._init_config(env_config(**config))
+        self._init_config(env_config)
         self.metadata = {
             **self.metadata,
             "autoreset_mode": mode,

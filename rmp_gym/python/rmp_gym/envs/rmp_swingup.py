@@ -14,7 +14,7 @@ brings almost every start to the upright set (all but the stable manifolds of th
 saddles), and :class:`rmp_gym.Theorem1Policy` solves this task with the default gains.
 
 This is ``RMPBalance-v0`` with other defaults: the core's named preset
-``EnvConfig::swing_up()`` (``rmp_gym.preset_config("swing_up")``); every keyword is
+``EnvConfig::swing_up()`` (``rmp_gym.EnvConfig.preset("swing_up")``); every keyword is
 merged into it, and ``env.unwrapped.config`` reports it.
 
 ## Action Space
@@ -110,7 +110,7 @@ ankle, and the tilt bar stops at 90°.
 
 ``gymnasium.make_vec("RMPSwingUp-v0", num_envs=N)`` returns the native
 :class:`RMPSwingUpVectorEnv` (one Rust batch). For stable-baselines3:
-``rmp_gym.sb3.RMPVecEnv(num_envs=N, **rmp_gym.preset_config("swing_up"))``.
+``rmp_gym.sb3.RMPVecEnv(num_envs=N, config=rmp_gym.EnvConfig.preset("swing_up"))``.
 
 ## Version History
 
@@ -120,27 +120,25 @@ ankle, and the tilt bar stops at 90°.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from gymnasium.vector import AutoresetMode
 
-from rmp_gym.config import EnvConfig, preset_config
-from rmp_gym.envs.common import config_keywords, with_keyword_table
+from rmp_gym._config_kwargs import EnvConfigKwargs
+from rmp_gym.config import EnvConfig
+from rmp_gym.envs.common import config_from, with_keyword_table
 from rmp_gym.envs.rmp_balance import RMPBalanceEnv, RMPBalanceVectorEnv
+
+if TYPE_CHECKING:
+    from typing_extensions import Unpack
 
 __all__ = ["PRESET", "RMPSwingUpEnv", "RMPSwingUpVectorEnv"]
 
 #: The core's name of this task's configuration (``EnvConfig::preset``).
 PRESET = "swing_up"
 
-_DEFAULTS = preset_config(PRESET)
-"""This task's defaults: those the constructors' signatures show."""
-
-
-def _preset(config: dict[str, Any]) -> EnvConfig:
-    """The task's configuration with an env's keywords merged in (``config=`` a whole
-    ``EnvConfig`` or dict, then the fields)."""
-    return EnvConfig.preset(PRESET, config.pop("config", None), **config)
+_DEFAULTS = EnvConfig.preset(PRESET)
+"""This task's defaults: those the constructors' keyword table shows."""
 
 
 class RMPSwingUpEnv(RMPBalanceEnv):
@@ -152,28 +150,12 @@ class RMPSwingUpEnv(RMPBalanceEnv):
         render_options: Mapping[str, Any] | None = None,
         *,
         config: EnvConfig | Mapping[str, Any] | None = None,
-        model: str | None = None,
-        params: Mapping[str, Any] | None = None,
-        targets: Mapping[str, Any] | None = None,
-        integrator: str | None = None,
-        dt: float | None = None,
-        substeps: int | None = None,
-        max_episode_steps: int | None = None,
-        terminate_on_fall: bool | None = None,
-        action: Mapping[str, Any] | None = None,
-        start: Mapping[str, Any] | None = None,
-        randomization: Mapping[str, Any] | None = None,
-        pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float | None = None,
-        reward: Mapping[str, Any] | None = None,
-        success: Mapping[str, Any] | None = None,
-        gains: Mapping[str, Any] | None = None,
-        residual: Mapping[str, Any] | None = None,
-        **unknown: Any,
+        **overrides: Unpack[EnvConfigKwargs],
     ) -> None:
-        config = config_keywords(locals(), unknown, "swing_up")
         super().__init__(
-            render_mode=render_mode, render_options=render_options, config=_preset(config)
+            render_mode=render_mode,
+            render_options=render_options,
+            config=config_from(config, overrides, PRESET),
         )
 
 
@@ -190,31 +172,13 @@ class RMPSwingUpVectorEnv(RMPBalanceVectorEnv):
         threads: int = 1,
         *,
         config: EnvConfig | Mapping[str, Any] | None = None,
-        model: str | None = None,
-        params: Mapping[str, Any] | None = None,
-        targets: Mapping[str, Any] | None = None,
-        integrator: str | None = None,
-        dt: float | None = None,
-        substeps: int | None = None,
-        max_episode_steps: int | None = None,
-        terminate_on_fall: bool | None = None,
-        action: Mapping[str, Any] | None = None,
-        start: Mapping[str, Any] | None = None,
-        randomization: Mapping[str, Any] | None = None,
-        pushes: Mapping[str, Any] | None = None,
-        obs_noise_std: float | None = None,
-        reward: Mapping[str, Any] | None = None,
-        success: Mapping[str, Any] | None = None,
-        gains: Mapping[str, Any] | None = None,
-        residual: Mapping[str, Any] | None = None,
-        **unknown: Any,
+        **overrides: Unpack[EnvConfigKwargs],
     ) -> None:
-        config = config_keywords(locals(), unknown, "swing_up")
         super().__init__(
             num_envs=num_envs,
             render_mode=render_mode,
             autoreset_mode=autoreset_mode,
             render_options=render_options,
             threads=threads,
-            config=_preset(config),
+            config=config_from(config, overrides, PRESET),
         )
