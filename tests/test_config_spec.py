@@ -92,7 +92,7 @@ def test_every_constructor_takes_every_field(name: str, field: dict[str, Any]) -
     got = env.unwrapped.config if hasattr(env, "unwrapped") else env.config
     if field["kind"] != "section":
         assert got[field["path"]] == value
-    env.close()
+    env.close()  # type: ignore[attr-defined]
 
 
 def test_the_docstring_tables_list_exactly_the_top_level_fields() -> None:

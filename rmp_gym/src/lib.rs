@@ -15,6 +15,7 @@ mod mpc;
 mod outputs;
 mod physics;
 mod pyserde;
+mod rows;
 
 /// The core's state layout by field name: `{"rho": slice(0, 1), "r_l": slice(2, 11), ...}`
 /// (the order of `State::FIELDS`).
@@ -84,7 +85,7 @@ fn _rmp_gym(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(physics::actions_to_inputs, m)?)?;
     m.add_function(wrap_pyfunction!(physics::com, m)?)?;
     m.add_function(wrap_pyfunction!(physics::centroidal_inertia, m)?)?;
-    m.add_function(wrap_pyfunction!(physics::batch_quantity, m)?)?;
+    m.add_function(wrap_pyfunction!(physics::classify_equilibrium, m)?)?;
     m.add_function(wrap_pyfunction!(physics::equilibrium_names, m)?)?;
     m.add_function(wrap_pyfunction!(physics::proposition2_rates, m)?)?;
     Ok(())

@@ -1,32 +1,27 @@
-//! The single-state model for control research: one-line wrappers of `rmp_core`
-//! functions on flat arrays (state: 32 × f64, input: `[f_L, τ_L1..3, u_s1..3]`).
+//! The model for control research: wrappers of `rmp_core` functions on flat arrays
+//! (state: 32 × f64, input: `[f_L, τ_L1..3, u_s1..3]`), each taking one state `(32,)` or
+//! a batch `(N, 32)` ([`crate::rows`]).
 
 use crate::config::{self, PyEnvConfig, PyGains, PyParams, PyTargets};
 use crate::convert::{self, STATE_LEN, state_to_vec, vec_to_state};
 use crate::errors::{guard, invalid, signal_check};
+use crate::rows;
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArrayDyn,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rmp_core::env::{ACT_DIM, OBS_DIM, expert_actions as core_expert, observation_bounds as core_bounds};
 use rmp_core::scenario::{ScenarioConfig, run_closed_loop_interruptible};
-use rmp_core::{Input, State, analysis, derivative as core_derivative};
+use rmp_core::{State, analysis, derivative as core_derivative};
 
 /// Two 1-D arrays.
 type Arrays1<'py, T> = (Bound<'py, PyArray1<T>>, Bound<'py, PyArray1<T>>);
-/// Two 2-D arrays.
-type Arrays2<'py, T> = (Bound<'py, PyArray2<T>>, Bound<'py, PyArray2<T>>);
-/// `(f_L, τ_L, u_s)`.
-type Inputs<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 fn state_arg(state: &PyReadonlyArray1<'_, f64>) -> PyResult<State> {
     vec_to_state(&convert::values1(state))
-}
-
-fn checked_state(state: &PyReadonlyArray1<'_, f64>, params: &rmp_core::Params) -> PyResult<State> {
-    let x = state_arg(state)?;
-    guard(|| x.validate(params))?;
-    Ok(x)
 }
 
 fn checked_state_for(
@@ -39,20 +34,10 @@ fn checked_state_for(
     Ok(x)
 }
 
-fn input_arg(input: &PyReadonlyArray1<'_, f64>) -> PyResult<Input> {
-    let u = convert::values1(input);
-    let a: [f64; 7] = u
-        .as_slice()
-        .try_into()
-        .map_err(|_| invalid("input", format!("expected 7 values, got {}", u.len())))?;
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(invalid("input", "contains a non-finite value"));
-    }
-    let max = rmp_core::bounds::MAX_INPUT;
-    if let Some(i) = a.iter().position(|v| v.abs() > max) {
-        return Err(invalid(&format!("input[{i}]"), format!("{} is outside [-{max:e}, {max:e}]", a[i])));
-    }
-    Ok(Input::from_array(&a))
+/// One row's check: its structure, the limits of `params` and the joints of `model`
+/// (`Model::Full`: the limits alone).
+fn checked(x: &State, params: &rmp_core::Params, model: rmp_core::Model) -> PyResult<()> {
+    guard(|| x.validate_for(model, params))
 }
 
 /// A scalar result, finite or a `ValueError` naming the state it came from.
@@ -107,48 +92,58 @@ pub fn paper_initial_state<'py>(py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
     arr(py, &state_to_vec(&rmp_core::scenario::paper_initial_state()))
 }
 
-/// The state derivative (eqs. 1–12): returns `(ẋ, constraint_torque)` with `ẋ` in the
-/// flat layout (`Ṙ = R Ω^×` for the rotations).
+/// The state derivative (eqs. 1–12): `(ẋ, constraint_torque)` with `ẋ` in the flat
+/// layout (`Ṙ = R Ω^×` for the rotations); `(N, 32)` and `(N, 3)` for a batch.
 #[pyfunction]
 #[pyo3(signature = (state, input, params=None, model=None))]
 pub fn derivative<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
-    input: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
+    input: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
-) -> PyResult<Arrays1<'py, f64>> {
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    let (x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
-    let d = guard(|| Ok(core_derivative(&p, m, &x, &u)))?;
-    let dot = State {
-        rho: d.rho_dot,
-        rho_dot: d.rho_ddot,
-        r_l: x.r_l * rmp_core::math::hat(&d.omega_l),
-        omega_l: d.omega_l_dot,
-        r_pl: x.r_pl * rmp_core::math::hat(&d.omega_pl),
-        omega_pl: d.omega_pl_dot,
-        s: d.s_dot,
-        s_dot: d.s_ddot,
-    };
-    Ok((arr(py, &state_to_vec(&dot)), arr(py, d.constraint_torque.as_slice())))
+    let xs = rows::states(&state)?;
+    let us = rows::inputs(&input, &xs)?;
+    let k = STATE_LEN + 3;
+    let out = xs.map(py, k, |i, x| {
+        checked(x, &p, m)?;
+        let u = us.get(i)?;
+        let d = guard(|| Ok(core_derivative(&p, m, x, &u)))?;
+        let dot = State {
+            rho: d.rho_dot,
+            rho_dot: d.rho_ddot,
+            r_l: x.r_l * rmp_core::math::hat(&d.omega_l),
+            omega_l: d.omega_l_dot,
+            r_pl: x.r_pl * rmp_core::math::hat(&d.omega_pl),
+            omega_pl: d.omega_pl_dot,
+            s: d.s_dot,
+            s_dot: d.s_ddot,
+        };
+        let mut row = state_to_vec(&dot).to_vec();
+        row.extend_from_slice(d.constraint_torque.as_slice());
+        Ok(row)
+    })?;
+    Ok((xs.answer(py, &out, k, 0..STATE_LEN, &[STATE_LEN])?, xs.answer(py, &out, k, STATE_LEN..k, &[3])?))
 }
 
-/// Advance `state` by `substeps` integrator steps of `dt / substeps` under the held `input`.
+/// Advance each state by `substeps` integrator steps of `dt / substeps` under its held
+/// input.
 #[pyfunction]
 #[pyo3(signature = (state, input, dt, params=None, model=None, integrator=None, substeps=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn step<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
-    input: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
+    input: PyReadonlyArrayDyn<'py, f64>,
     dt: f64,
     params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
     integrator: Option<&str>,
     substeps: u32,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let (lo, hi) = (rmp_core::bounds::MIN_DT, rmp_core::bounds::MAX_DT);
     if !(dt.is_finite() && dt > 0.0) {
         return Err(invalid("dt", format!("must be positive and finite, got {dt}")));
@@ -165,144 +160,210 @@ pub fn step<'py>(
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
     let integ = guard(|| convert::integrator(integrator))?;
-    let (mut x, u) = (checked_state_for(&state, &p, m)?, input_arg(&input)?);
+    let xs = rows::states(&state)?;
+    let us = rows::inputs(&input, &xs)?;
     let h = dt / substeps as f64;
-    py.detach(|| {
-        guard(|| {
-            for k in 0..substeps {
-                x = integ.step(&p, m, &x, k as f64 * h, h, &mut |_, _| u);
-            }
-            Ok(())
-        })
+    let out = xs.map(py, STATE_LEN, |i, x0| {
+        checked(x0, &p, m)?;
+        let u = us.get(i)?;
+        let mut x = *x0;
+        py.detach(|| {
+            guard(|| {
+                for k in 0..substeps {
+                    x = integ.step(&p, m, &x, k as f64 * h, h, &mut |_, _| u);
+                }
+                Ok(())
+            })
+        })?;
+        // The result is finite, with rotations that are rotations, or an error: a step
+        // that overflows is refused, not returned. (It may leave the model's limits:
+        // integrating past them is what a reference integration does; the envs end the
+        // episode there.)
+        if let Err(e) = x.validate_structure() {
+            return Err(invalid(
+                "result",
+                format!("the state after the step is not finite ({e}); take a smaller dt or input"),
+            ));
+        }
+        Ok(state_to_vec(&x).to_vec())
     })?;
-    // The result is finite, with rotations that are rotations, or an error: a step that
-    // overflows is refused, not returned. (It may leave the model's limits: integrating
-    // past them is what a reference integration does; the envs end the episode there.)
-    if let Err(e) = x.validate_structure() {
-        return Err(invalid(
-            "result",
-            format!("the state after the step is not finite ({e}); take a smaller dt or input"),
-        ));
-    }
-    Ok(arr(py, &state_to_vec(&x)))
+    xs.answer(py, &out, STATE_LEN, 0..STATE_LEN, &[STATE_LEN])
 }
 
-/// The state put back onto the model's joints (`Model::project`: the two-DOF ankle's
+/// Each state put back onto the model's joints (`Model::project`: the two-DOF ankle's
 /// Cardan family and allowed rates; the other models' states are returned unchanged),
 /// as the envs do after every control step.
 #[pyfunction]
 #[pyo3(signature = (state, params=None, model=None))]
 pub fn project_onto_joint<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    let mut x = state_arg(&state)?;
-    if !x.is_finite() {
-        return Err(invalid("state", "contains a non-finite value"));
-    }
-    m.project(&p, &mut x);
-    Ok(arr(py, &state_to_vec(&x)))
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, STATE_LEN, |_, x0| {
+        if !x0.is_finite() {
+            return Err(invalid("state", "contains a non-finite value"));
+        }
+        let mut x = *x0;
+        m.project(&p, &mut x);
+        Ok(state_to_vec(&x).to_vec())
+    })?;
+    xs.answer(py, &out, STATE_LEN, 0..STATE_LEN, &[STATE_LEN])
 }
 
-/// Total energy `E = T + V_grav`.
+/// A scalar per state: `f` after the state's check against `p` (and `model`'s joints).
+fn scalar<'py>(
+    py: Python<'py>,
+    state: &PyReadonlyArrayDyn<'py, f64>,
+    what: &str,
+    p: &rmp_core::Params,
+    m: rmp_core::Model,
+    f: impl Fn(usize, &State) -> PyResult<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let xs = rows::states(state)?;
+    let out = xs.map(py, 1, |i, x| {
+        checked(x, p, m)?;
+        Ok(vec![finite(what, f(i, x)?)?])
+    })?;
+    xs.answer(py, &out, 1, 0..1, &[])
+}
+
+/// Total energy `E = T + V_grav`, per state.
 #[pyfunction]
 #[pyo3(signature = (state, params=None))]
-pub fn energy(state: PyReadonlyArray1<'_, f64>, params: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+pub fn energy<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArrayDyn<'py, f64>,
+    params: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
-    finite("energy", rmp_core::energy(&p, &checked_state(&state, &p)?))
+    scalar(py, &state, "energy", &p, rmp_core::Model::Full, |_, x| Ok(rmp_core::energy(&p, x)))
 }
 
-/// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`.
+/// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`, per state.
 #[pyfunction]
 #[pyo3(signature = (state, input, params=None, model=None))]
-pub fn power(
-    state: PyReadonlyArray1<'_, f64>,
-    input: PyReadonlyArray1<'_, f64>,
+pub fn power<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArrayDyn<'py, f64>,
+    input: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
-) -> PyResult<f64> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    finite("power", rmp_core::power(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?))
+    let us = rows::inputs(&input, &rows::states(&state)?)?;
+    scalar(py, &state, "power", &p, m, |i, x| Ok(rmp_core::power(&p, m, x, &us.get(i)?)))
 }
 
-/// Theorem 1's `V = V_L + V_P` (eqs. 32, 34).
+/// Theorem 1's `V = V_L + V_P` (eqs. 32, 34), per state.
 #[pyfunction]
 #[pyo3(signature = (state, params=None, gains=None, targets=None))]
-pub fn lyapunov(
-    state: PyReadonlyArray1<'_, f64>,
+pub fn lyapunov<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     gains: Option<&Bound<'_, PyAny>>,
     targets: Option<&Bound<'_, PyAny>>,
-) -> PyResult<f64> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
     let t = targets_for(targets, &p)?;
-    finite("Lyapunov function", rmp_core::lyapunov(&p, &g, &t, &checked_state(&state, &p)?))
+    scalar(py, &state, "Lyapunov function", &p, rmp_core::Model::Full, |_, x| {
+        Ok(rmp_core::lyapunov(&p, &g, &t, x))
+    })
 }
 
-/// Eq. (39): the closed-loop rate of `V`.
+/// Eq. (39): the closed-loop rate of `V`, per state.
 #[pyfunction]
 #[pyo3(signature = (state, params=None, gains=None))]
-pub fn lyapunov_rate(
-    state: PyReadonlyArray1<'_, f64>,
+pub fn lyapunov_rate<'py>(
+    py: Python<'py>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     gains: Option<&Bound<'_, PyAny>>,
-) -> PyResult<f64> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
-    finite("Lyapunov rate", rmp_core::lyapunov_rate(&p, &g, &checked_state(&state, &p)?))
+    scalar(py, &state, "Lyapunov rate", &p, rmp_core::Model::Full, |_, x| {
+        Ok(rmp_core::lyapunov_rate(&p, &g, x))
+    })
 }
 
-/// Theorem 1's law (eqs. 28–30): `(f_L, τ_L, u_s)`.
+/// Theorem 1's law (eqs. 28–30): `(f_L, τ_L, u_s)`; `(N,)`, `(N, 3)`, `(N, 3)` for a batch.
 #[pyfunction]
 #[pyo3(signature = (state, params=None, gains=None, targets=None))]
 pub fn theorem1<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     gains: Option<&Bound<'_, PyAny>>,
     targets: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Inputs<'py>> {
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
     let t = targets_for(targets, &p)?;
-    let u = rmp_core::theorem1(&p, &g, &t, &checked_state(&state, &p)?);
-    Ok((u.f_l, arr(py, u.tau_l.as_slice()), arr(py, u.u_s.as_slice())))
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, 7, |_, x| {
+        checked(x, &p, rmp_core::Model::Full)?;
+        Ok(rmp_core::theorem1(&p, &g, &t, x).to_array().to_vec())
+    })?;
+    Ok((
+        xs.answer(py, &out, 7, 0..1, &[])?,
+        xs.answer(py, &out, 7, 1..4, &[3])?,
+        xs.answer(py, &out, 7, 4..7, &[3])?,
+    ))
 }
 
-/// Tilt from upright (degrees); `R_L` must be a rotation (a reflection or a zero
-/// matrix has no tilt).
-#[pyfunction]
-pub fn tilt_deg(state: PyReadonlyArray1<'_, f64>) -> PyResult<f64> {
-    let x = state_arg(&state)?;
+/// `R_L` of a state is a rotation (a reflection or a zero matrix has no tilt).
+fn rotation_r_l(x: &State) -> PyResult<()> {
     if !rmp_core::math::is_rotation(&x.r_l, rmp_core::math::ROTATION_TOL) {
         return Err(invalid("state.r_l", "not a rotation (orthogonal, determinant 1)"));
     }
-    Ok(x.tilt().to_degrees())
+    Ok(())
 }
 
-/// The linearisation `(A, B)` at `(state, input)` in local coordinates (20 × 20, 20 × 7).
+/// Tilt from upright (degrees), per state; `R_L` must be a rotation.
+#[pyfunction]
+pub fn tilt_deg<'py>(py: Python<'py>, state: PyReadonlyArrayDyn<'py, f64>) -> PyResult<Bound<'py, PyAny>> {
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, 1, |_, x| {
+        rotation_r_l(x)?;
+        Ok(vec![x.tilt().to_degrees()])
+    })?;
+    xs.answer(py, &out, 1, 0..1, &[])
+}
+
+/// The linearisation `(A, B)` at `(state, input)` in local coordinates (20 × 20, 20 × 7);
+/// `(N, 20, 20)` and `(N, 20, 7)` for a batch.
 #[pyfunction]
 #[pyo3(signature = (state, input, params=None, model=None))]
 pub fn jacobian<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
-    input: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
+    input: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
     model: Option<&str>,
-) -> PyResult<Arrays2<'py, f64>> {
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    let (a, b) = analysis::jacobian(&p, m, &checked_state_for(&state, &p, m)?, &input_arg(&input)?);
-    let to2 = |mat: &nalgebra::DMatrix<f64>| {
-        Array2::from_shape_fn((mat.nrows(), mat.ncols()), |(i, j)| mat[(i, j)])
-    };
-    Ok((to2(&a).into_pyarray(py), to2(&b).into_pyarray(py)))
+    let xs = rows::states(&state)?;
+    let us = rows::inputs(&input, &xs)?;
+    const D: usize = rmp_core::integrator::TANGENT_DIM;
+    let k = D * D + D * 7;
+    let out = xs.map(py, k, |i, x| {
+        checked(x, &p, m)?;
+        let (a, b) = analysis::jacobian(&p, m, x, &us.get(i)?);
+        let mut row = Vec::with_capacity(k);
+        row.extend((0..D).flat_map(|r| (0..D).map(move |c| (r, c))).map(|(r, c)| a[(r, c)]));
+        row.extend((0..D).flat_map(|r| (0..7).map(move |c| (r, c))).map(|(r, c)| b[(r, c)]));
+        Ok(row)
+    })?;
+    Ok((xs.answer(py, &out, k, 0..D * D, &[D, D])?, xs.answer(py, &out, k, D * D..k, &[D, 7])?))
 }
 
 /// Theorem 1's closed loop from `state` (default: the paper's), recorded every
@@ -449,99 +510,61 @@ impl Theorem1Expert {
     }
 }
 
-/// The RMP's centre of mass `b = ρ R_L e3` in {I}, relative to the CoP (eq. 3).
+/// The RMP's centre of mass `b = ρ R_L e3` in {I}, relative to the CoP (eq. 3), per state.
 #[pyfunction]
 #[pyo3(signature = (state, params=None))]
 pub fn com<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
-    Ok(arr(py, rmp_core::model::com(&checked_state(&state, &p)?).as_slice()))
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, 3, |_, x| {
+        checked(x, &p, rmp_core::Model::Full)?;
+        Ok(rmp_core::model::com(x).as_slice().to_vec())
+    })?;
+    xs.answer(py, &out, 3, 0..3, &[3])
 }
 
-/// The whole RMP's centroidal (CCRB) inertia about its CoM in {I}, 3 × 3:
+/// The whole RMP's centroidal (CCRB) inertia about its CoM in {I}, 3 × 3 per state:
 /// `R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ`.
 #[pyfunction]
 #[pyo3(signature = (state, params=None))]
 pub fn centroidal_inertia<'py>(
     py: Python<'py>,
-    state: PyReadonlyArray1<'py, f64>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     params: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
-    let i_c = rmp_core::model::centroidal_inertia(&p, &checked_state(&state, &p)?);
-    Ok(Array2::from_shape_fn((3, 3), |(i, j)| i_c[(i, j)]).into_pyarray(py))
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, 9, |_, x| {
+        checked(x, &p, rmp_core::Model::Full)?;
+        let i_c = rmp_core::model::centroidal_inertia(&p, x);
+        Ok((0..3).flat_map(|r| (0..3).map(move |c| (r, c))).map(|(r, c)| i_c[(r, c)]).collect())
+    })?;
+    xs.answer(py, &out, 9, 0..9, &[3, 3])
 }
 
-/// A per-state quantity of a batch of states (`N × 32`), one row of `N × k` per state:
-/// `"energy"`, `"lyapunov"`, `"lyapunov_rate"`, `"tilt_deg"` (k = 1), `"com"` (3),
-/// `"theorem1"` (7: `f_L, τ_L, u_s`), `"equilibrium"` (1: the index in
-/// [`EQUILIBRIA`]). Every row is checked as the single-state function checks its state
-/// (`ValueError` naming `state[i]`); the parameters are read once.
+/// Which equilibrium manifold each state is on (eqs. 20, 21): its index in
+/// [`EQUILIBRIA`] (`equilibrium_names()`), an int, or `(N,)` for a batch.
 #[pyfunction]
-#[pyo3(signature = (quantity, states, params=None, gains=None, targets=None, tol=1e-9))]
-pub fn batch_quantity<'py>(
+#[pyo3(signature = (state, tol=1e-9))]
+pub fn classify_equilibrium<'py>(
     py: Python<'py>,
-    quantity: &str,
-    states: PyReadonlyArray2<'py, f64>,
-    params: Option<&Bound<'_, PyAny>>,
-    gains: Option<&Bound<'_, PyAny>>,
-    targets: Option<&Bound<'_, PyAny>>,
+    state: PyReadonlyArrayDyn<'py, f64>,
     tol: f64,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let shape = states.shape();
-    if shape.len() != 2 || shape[1] != STATE_LEN {
-        return Err(invalid("state", format!("expected shape (N, {STATE_LEN}), got {shape:?}")));
-    }
-    let n = shape[0];
-    if n > rmp_core::bounds::MAX_ENVS {
-        return Err(invalid("state", format!("{n} states exceed {}", rmp_core::bounds::MAX_ENVS)));
-    }
-    let p = config::arg::<PyParams>(params)?;
-    let g = config::arg::<PyGains>(gains)?;
-    let t = targets_for(targets, &p)?;
+) -> PyResult<Bound<'py, PyAny>> {
     if !(tol.is_finite() && tol >= 0.0) {
         return Err(invalid("tol", format!("must be finite and ≥ 0, got {tol}")));
     }
-    let k = match quantity {
-        "energy" | "lyapunov" | "lyapunov_rate" | "tilt_deg" | "equilibrium" => 1,
-        "com" => 3,
-        "theorem1" => 7,
-        other => return Err(invalid("quantity", format!("unknown quantity {other:?}"))),
-    };
-    let values = convert::rows2(&states);
-    let mut out = Vec::new();
-    guard(|| rmp_core::error::try_reserve("state", &mut out, n * k))?;
-    for (i, row) in values.chunks_exact(STATE_LEN).enumerate() {
-        let row_err = |e: PyErr| invalid(&format!("state[{i}]"), e.value(py).to_string());
-        let x = vec_to_state(row).map_err(row_err)?;
-        let checked = || -> PyResult<()> {
-            if quantity == "tilt_deg" || quantity == "equilibrium" {
-                if !rmp_core::math::is_rotation(&x.r_l, rmp_core::math::ROTATION_TOL) {
-                    return Err(invalid("state.r_l", "not a rotation (orthogonal, determinant 1)"));
-                }
-                Ok(())
-            } else {
-                guard(|| x.validate(&p))
-            }
-        };
-        checked().map_err(row_err)?;
-        match quantity {
-            "energy" => out.push(rmp_core::energy(&p, &x)),
-            "lyapunov" => out.push(rmp_core::lyapunov(&p, &g, &t, &x)),
-            "lyapunov_rate" => out.push(rmp_core::lyapunov_rate(&p, &g, &x)),
-            "tilt_deg" => out.push(x.tilt().to_degrees()),
-            "equilibrium" => {
-                let e = analysis::classify_equilibrium(&x, tol);
-                out.push(EQUILIBRIA.iter().position(|(_, v)| *v == e).expect("listed") as f64);
-            }
-            "com" => out.extend_from_slice(rmp_core::model::com(&x).as_slice()),
-            _ => out.extend_from_slice(&rmp_core::theorem1(&p, &g, &t, &x).to_array()),
-        }
-    }
-    Ok(Array2::from_shape_vec((n, k), out).expect("n × k values").into_pyarray(py))
+    let xs = rows::states(&state)?;
+    let out = xs.map(py, 1, |_, x| {
+        rotation_r_l(x)?;
+        let e = analysis::classify_equilibrium(x, tol);
+        Ok(vec![EQUILIBRIA.iter().position(|(_, v)| *v == e).expect("listed") as f64])
+    })?;
+    xs.answer(py, &out, 1, 0..1, &[])
 }
 
 /// The equilibrium classes of [`analysis::classify_equilibrium`], by name.
@@ -551,7 +574,7 @@ pub const EQUILIBRIA: [(&str, analysis::Equilibrium); 3] = [
     ("not_equilibrium", analysis::Equilibrium::NotEquilibrium),
 ];
 
-/// The names of the equilibrium classes, indexed by the codes of `batch_quantity`.
+/// The names of the equilibrium classes, indexed by the codes of `classify_equilibrium`.
 #[pyfunction]
 pub fn equilibrium_names() -> Vec<&'static str> {
     EQUILIBRIA.iter().map(|(n, _)| *n).collect()

@@ -42,8 +42,8 @@ __all__ = [
     "Theorem1Expert",
     "__version__",
     "actions_to_inputs",
-    "batch_quantity",
     "centroidal_inertia",
+    "classify_equilibrium",
     "closed_loop",
     "com",
     "derivative",
@@ -297,6 +297,10 @@ def observation_bounds(
 def paper_initial_state() -> NDArray[np.float64]:
     """The paper's initial state (Section 5), flat."""
 
+# Each function of a state takes one state (32,) or a batch (N, 32) (and an input (7,),
+# held for every state, or (N, 7)) and answers per state, or with a first axis N: a
+# scalar is a float for one state and an (N,) array for a batch (hence `Any`).
+
 def derivative(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
@@ -304,7 +308,7 @@ def derivative(
     model: str | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The state derivative (eqs. 1–12), flat (``Ṙ = R Ω^×``), and the two-DOF ankle's
-    constraint torque."""
+    constraint torque; ``(N, 32)`` and ``(N, 3)`` for a batch."""
 
 def step(
     state: NDArray[np.float64],
@@ -325,15 +329,15 @@ def project_onto_joint(
     """The state put back onto the model's joints (the two-DOF ankle's Cardan family and
     allowed rates), as the envs do after every control step."""
 
-def energy(state: NDArray[np.float64], params: _ParamsLike = None) -> float:
-    """Total energy ``E = T + V_grav``."""
+def energy(state: NDArray[np.float64], params: _ParamsLike = None) -> Any:
+    """Total energy ``E = T + V_grav`` (a float; ``(N,)`` for a batch)."""
 
 def power(
     state: NDArray[np.float64],
     input: NDArray[np.float64],
     params: _ParamsLike = None,
     model: str | None = None,
-) -> float:
+) -> Any:
     """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`` (equals ``dE/dt``)."""
 
 def lyapunov(
@@ -341,12 +345,12 @@ def lyapunov(
     params: _ParamsLike = None,
     gains: _GainsLike = None,
     targets: _TargetsLike = None,
-) -> float:
+) -> Any:
     """Theorem 1's ``V = V_L + V_P`` (eqs. 32, 34)."""
 
 def lyapunov_rate(
     state: NDArray[np.float64], params: _ParamsLike = None, gains: _GainsLike = None
-) -> float:
+) -> Any:
     """Eq. (39): the closed-loop rate of ``V``."""
 
 def theorem1(
@@ -354,11 +358,11 @@ def theorem1(
     params: _ParamsLike = None,
     gains: _GainsLike = None,
     targets: _TargetsLike = None,
-) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
+) -> tuple[Any, NDArray[np.float64], NDArray[np.float64]]:
     """Theorem 1's law (eqs. 28–30): ``(f_L, τ_L, u_s)``."""
 
-def tilt_deg(state: NDArray[np.float64]) -> float:
-    """Tilt of the leg from upright, in degrees (not validated)."""
+def tilt_deg(state: NDArray[np.float64]) -> Any:
+    """Tilt of the leg from upright, in degrees (``R_L`` must be a rotation)."""
 
 def jacobian(
     state: NDArray[np.float64],
@@ -453,18 +457,12 @@ def centroidal_inertia(
 ) -> NDArray[np.float64]:
     """The RMP's centroidal inertia about its CoM in {I} (3 × 3)."""
 
-def batch_quantity(
-    quantity: str,
-    states: NDArray[np.float64],
-    params: _ParamsLike = None,
-    gains: _GainsLike = None,
-    targets: _TargetsLike = None,
-    tol: float = 1e-9,
-) -> NDArray[np.float64]:
-    """A per-state quantity of ``N × 32`` states, ``N × k``."""
+def classify_equilibrium(state: NDArray[np.float64], tol: float = 1e-9) -> Any:
+    """The index in ``equilibrium_names()`` of each state's equilibrium class (a float;
+    ``(N,)`` for a batch)."""
 
 def equilibrium_names() -> list[str]:
-    """The equilibrium classes, indexed by ``batch_quantity("equilibrium", ...)``'s codes."""
+    """The equilibrium classes, indexed by ``classify_equilibrium``'s codes."""
 
 def proposition2_rates(rho_e: float, params: _ParamsLike = None) -> tuple[float, float]:
     """Proposition 2's ``m g ρ_e / J_L,ii(ρ_e)``, i = 1, 2."""

@@ -1,4 +1,4 @@
-"""The single-state RMP model for control research, named as in the paper.
+"""The RMP model for control research, named as in the paper.
 
 Every function takes optional ``params``, ``gains``, ``targets`` (typed objects,
 :class:`rmp_gym.Params`, :class:`rmp_gym.Gains`, :class:`rmp_gym.Targets`, used as they
@@ -9,13 +9,11 @@ checked against the limits of the parameters they are used with.
 
 Every function of a state also takes a batch: an ``(N, 32)`` array of flat states (as
 ``env.states()`` returns), and then answers with arrays whose first axis is ``N`` (a
-batch of states in, arrays out, never ``State`` objects). ``energy``, ``lyapunov``,
-``lyapunov_rate``, ``tilt_deg``, ``com``, ``theorem1`` and ``classify_equilibrium``
-compute the whole batch in one Rust call (parameters read once); ``derivative``,
-``step``, ``project_onto_joint``, ``power``, ``jacobian`` and ``centroidal_inertia``
-call the single-state function row by row, with one input for every row or one row
-of inputs per state. Each row is checked as a single state is (``ValueError`` naming
-``state[i]``).
+batch of states in, arrays out, never ``State`` objects), with one input for every row
+or one row of inputs per state. One Rust call computes the whole batch, with the
+parameters read once, each row checked as a single state is (``ValueError`` naming
+``state[i]``); the single state and the batch are the same entry of the core, so a row
+of a batch has the bits of the same state alone.
 
 Example::
 
@@ -170,82 +168,43 @@ def as_state_array(state: StateLike | dict[str, Any]) -> NDArray[np.float64]:
     return np.ascontiguousarray(a)
 
 
-def as_state_batch(state: Any) -> NDArray[np.float64] | None:
-    """``state`` as a contiguous ``(N, 32)`` float64 array if it is a batch of flat
-    states (any 2-D array-like of real numbers), else ``None`` (one state)."""
+def as_states(state: Any) -> NDArray[np.float64]:
+    """One state (a :class:`State`, a dict of its fields, or 32 values) as the core's
+    ``(32,)`` array, or a batch (any 2-D array-like of real numbers) as ``(N, 32)``; the
+    core checks the shape (``ValueError`` naming ``state``)."""
     if isinstance(state, State | dict):
-        return None
-    a = np.asarray(state)
-    if a.ndim != 2:
-        return None
-    a = real_array(a, "state")
-    if a.shape[1] != 32:
-        raise ValueError(f"state: expected a batch of shape (N, 32), got {a.shape}")
-    return np.ascontiguousarray(a)
+        return as_state_array(state)
+    a = real_array(state, "state")
+    return as_state_array(a) if a.ndim == 1 else a
 
 
-def _rows(value: Any, n: int, field: str, width: int) -> NDArray[np.float64]:
-    """An input for every row of a batch: one ``width``-vector for all, or ``(n, width)``."""
+def _component(value: Any, field: str, width: int, states: NDArray[np.float64]) -> Any:
+    """One part of an ``(f_l, tau_l, u_s)`` input: ``width`` values, or one row of them
+    per state of a batch."""
     a = real_array(value, field)
-    if a.shape == (width,) or (width == 1 and a.ndim == 0):
-        return np.broadcast_to(a.reshape(width), (n, width))
-    if a.shape == (n, width) or (width == 1 and a.shape == (n,)):
-        return a.reshape(n, width)
-    raise ValueError(f"{field}: expected {width} values or shape ({n}, {width}), got {a.shape}")
-
-
-def _row_error(i: int, e: Exception) -> Exception:
-    return type(e)(f"state[{i}]: {e}")
-
-
-def _per_row(batch: NDArray[np.float64], f: Any, *inputs: NDArray[np.float64]) -> list[Any]:
-    """``f(row, *inputs_row)`` for every row, errors naming the row."""
-    out = []
-    for i in range(len(batch)):
-        try:
-            out.append(f(batch[i], *(u[i] for u in inputs)))
-        except (ValueError, TypeError) as e:
-            raise _row_error(i, e) from e
-    return out
-
-
-def _batch_inputs(u: Any, n: int) -> NDArray[np.float64]:
-    """``(f_l, tau_l, u_s)`` or 7 values for every row, or ``(n, 7)``."""
-    if isinstance(u, tuple) and len(u) == 3:
-        f_l, tau_l, u_s = u
-        return np.column_stack(
-            [
-                _rows(f_l, n, "input.f_l", 1),
-                _rows(tau_l, n, "input.tau_l", 3),
-                _rows(u_s, n, "input.u_s", 3),
-            ]
-        )
-    return np.ascontiguousarray(_rows(u, n, "input", 7))
-
-
-def _quantity(name: str, batch: NDArray[np.float64], **configs: Any) -> NDArray[np.float64]:
-    return _rmp_gym.batch_quantity(name, batch, **configs)
-
-
-def _input(u: Any) -> NDArray[np.float64]:
-    if isinstance(u, tuple) and len(u) == 3:
-        f_l, tau_l, u_s = u
-        u = np.concatenate(
-            [
-                real_array(f_l, "input.f_l", ()).reshape(1),
-                real_array(tau_l, "input.tau_l", (3,)),
-                real_array(u_s, "input.u_s", (3,)),
-            ]
-        )
-    a = np.ascontiguousarray(real_array(u, "input"))
-    if a.shape != (7,):
-        raise ValueError(f"input: expected (f_l, tau_l, u_s) or 7 values, got shape {a.shape}")
+    if width == 1 and a.ndim == 0:
+        a = a.reshape(1)
+    elif width == 1 and states.ndim == 2 and a.shape == (len(states),) != (1,):
+        a = a[:, np.newaxis]  # one f_l per state
+    if a.shape[-1:] != (width,) or a.ndim > states.ndim:
+        rows = "" if states.ndim == 1 else f" or shape ({len(states)}, {width})"
+        raise ValueError(f"{field}: expected {width} values{rows}, got shape {a.shape}")
     return a
 
 
-def _params(params: ParamsLike) -> Params | None:
-    """Parameters read once, for the row-by-row loop of a batch."""
-    return params if params is None or isinstance(params, Params) else Params(params)
+def _inputs(u: Any, states: NDArray[np.float64]) -> NDArray[np.float64]:
+    """An input as ``(f_l, tau_l, u_s)`` or 7 values, held for every state of a batch, or
+    one per state (``(N, 7)``, or its parts with a first axis ``N``)."""
+    if isinstance(u, tuple) and len(u) == 3:
+        parts = [
+            _component(v, f"input.{name}", w, states)
+            for v, name, w in zip(u, ("f_l", "tau_l", "u_s"), (1, 3, 3), strict=True)
+        ]
+        n = max((p.shape[0] for p in parts if p.ndim == 2), default=None)
+        if n is not None:
+            parts = [np.broadcast_to(p, (n, p.shape[-1])) for p in parts]
+        return np.ascontiguousarray(np.concatenate(parts, axis=-1))
+    return np.ascontiguousarray(real_array(u, "input"))
 
 
 def paper_initial_state() -> State:
@@ -265,18 +224,9 @@ def derivative(
     """The time derivative (eqs. 1–12) as a :class:`State` of rates (``Ṙ = R Ω^×``),
     and the two-DOF ankle's constraint torque (zero for the other models). A batch
     gives ``(N, 32)`` rates and ``(N, 3)`` torques."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        u = _batch_inputs((f_l, tau_l, u_s), len(batch))
-        p = _params(params)
-        rows = _per_row(
-            batch, lambda x, ui: _rmp_gym.derivative(x, np.ascontiguousarray(ui), p, model), u
-        )
-        return _stack([r[0] for r in rows], (32,)), _stack([r[1] for r in rows], (3,))  # type: ignore[return-value]
-    dx, torque = _rmp_gym.derivative(
-        as_state_array(state), _input((f_l, tau_l, u_s)), params, model
-    )
-    return State.from_array(dx), torque
+    x = as_states(state)
+    dx, torque = _rmp_gym.derivative(x, _inputs((f_l, tau_l, u_s), x), params, model)
+    return (State.from_array(dx) if x.ndim == 1 else dx), torque  # type: ignore[return-value]
 
 
 def step(
@@ -293,20 +243,9 @@ def step(
     ``substeps`` RKMK4 steps (or ``integrator="rk4"``). A batch gives ``(N, 32)``."""
     if int(substeps) < 1:
         raise ValueError(f"substeps: must be at least 1, got {substeps}")
-    batch = as_state_batch(state)
-    if batch is not None:
-        u = _batch_inputs(input, len(batch))
-        p = _params(params)
-        rows = _per_row(
-            batch,
-            lambda x, ui: _rmp_gym.step(
-                x, np.ascontiguousarray(ui), dt, p, model, integrator, substeps
-            ),
-            u,
-        )
-        return _stack(rows, (32,))  # type: ignore[return-value]
-    x = _rmp_gym.step(as_state_array(state), _input(input), dt, params, model, integrator, substeps)
-    return State.from_array(x)
+    x = as_states(state)
+    out = _rmp_gym.step(x, _inputs(input, x), dt, params, model, integrator, substeps)
+    return State.from_array(out) if x.ndim == 1 else out  # type: ignore[return-value]
 
 
 def project_onto_joint(
@@ -320,20 +259,14 @@ def project_onto_joint(
     ``nᵀ Ω_L`` by the ankle impulse that is smallest in the leg's kinetic energy, which
     leaves the PMA's inertial rate unchanged. The other models' states come back as
     they are. A batch gives ``(N, 32)``."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        p = _params(params)
-        rows = _per_row(batch, lambda x: _rmp_gym.project_onto_joint(x, p, model))
-        return _stack(rows, (32,))  # type: ignore[return-value]
-    return State.from_array(_rmp_gym.project_onto_joint(as_state_array(state), params, model))
+    x = as_states(state)
+    out = _rmp_gym.project_onto_joint(x, params, model)
+    return State.from_array(out) if x.ndim == 1 else out  # type: ignore[return-value]
 
 
 def energy(state: StateLike, *, params: ParamsLike = None) -> float:
     """``E = T + V_grav`` from the Lagrangian (8); ``(N,)`` for a batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        return _quantity("energy", batch, params=params)[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.energy(as_state_array(state), params)
+    return _rmp_gym.energy(as_states(state), params)  # type: ignore[no-any-return]
 
 
 def power(
@@ -341,15 +274,8 @@ def power(
 ) -> float:
     """``f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL``, which equals ``dE/dt``; ``(N,)``
     for a batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        u = _batch_inputs(input, len(batch))
-        p = _params(params)
-        rows = _per_row(
-            batch, lambda x, ui: _rmp_gym.power(x, np.ascontiguousarray(ui), p, model), u
-        )
-        return np.asarray(rows, dtype=np.float64)  # type: ignore[return-value]
-    return _rmp_gym.power(as_state_array(state), _input(input), params, model)
+    x = as_states(state)
+    return _rmp_gym.power(x, _inputs(input, x), params, model)  # type: ignore[no-any-return]
 
 
 def lyapunov(
@@ -361,27 +287,13 @@ def lyapunov(
 ) -> float:
     """Theorem 1's Morse–Lyapunov function ``V = V_L + V_P`` (eqs. 32, 34); ``(N,)``
     for a batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        v = _quantity(
-            "lyapunov",
-            batch,
-            params=params,
-            gains=gains,
-            targets=targets,
-        )
-        return v[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.lyapunov(as_state_array(state), params, gains, targets)
+    return _rmp_gym.lyapunov(as_states(state), params, gains, targets)  # type: ignore[no-any-return]
 
 
 def lyapunov_rate(state: StateLike, *, params: ParamsLike = None, gains: GainsLike = None) -> float:
     """Eq. (39): ``−(γρ̇² + Ω_Lᵀ L_Ω Ω_L + Ω_PLᵀ D Ω_PL + ṡᵀ G ṡ)``; ``(N,)`` for a
     batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        v = _quantity("lyapunov_rate", batch, params=params, gains=gains)
-        return v[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.lyapunov_rate(as_state_array(state), params, gains)
+    return _rmp_gym.lyapunov_rate(as_states(state), params, gains)  # type: ignore[no-any-return]
 
 
 def theorem1(
@@ -393,26 +305,13 @@ def theorem1(
 ) -> tuple[float, NDArray[np.float64], NDArray[np.float64]]:
     """Theorem 1's law (eqs. 28–30): ``(f_l, tau_l, u_s)``; for a batch ``(N,)``,
     ``(N, 3)``, ``(N, 3)``."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        u = _quantity(
-            "theorem1",
-            batch,
-            params=params,
-            gains=gains,
-            targets=targets,
-        )
-        return u[:, 0], u[:, 1:4], u[:, 4:7]  # type: ignore[return-value]
-    return _rmp_gym.theorem1(as_state_array(state), params, gains, targets)
+    return _rmp_gym.theorem1(as_states(state), params, gains, targets)  # type: ignore[no-any-return]
 
 
 def tilt_deg(state: StateLike) -> float:
     """Tilt of the leg from upright, ``arccos(−e3ᵀ Γ_L)``, in degrees; ``(N,)`` for a
     batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        return _quantity("tilt_deg", batch)[:, 0]  # type: ignore[return-value]
-    return _rmp_gym.tilt_deg(as_state_array(state))
+    return _rmp_gym.tilt_deg(as_states(state))  # type: ignore[no-any-return]
 
 
 def jacobian(
@@ -421,15 +320,8 @@ def jacobian(
     """The linearisation ``(A, B)`` (20 × 20, 20 × 7) in local coordinates
     ``(δρ, δρ̇, Θ_L, δΩ_L, Θ_PL, δΩ_PL, δs, δṡ)``, by central differences; for a
     batch ``(N, 20, 20)`` and ``(N, 20, 7)``."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        u = _batch_inputs(input, len(batch))
-        p = _params(params)
-        rows = _per_row(
-            batch, lambda x, ui: _rmp_gym.jacobian(x, np.ascontiguousarray(ui), p, model), u
-        )
-        return _stack([r[0] for r in rows], (20, 20)), _stack([r[1] for r in rows], (20, 7))
-    return _rmp_gym.jacobian(as_state_array(state), _input(input), params, model)
+    x = as_states(state)
+    return _rmp_gym.jacobian(x, _inputs(input, x), params, model)  # type: ignore[no-any-return]
 
 
 def closed_loop(
@@ -468,10 +360,7 @@ def paper_scenario(**kwargs: Any) -> dict[str, NDArray[np.float64]]:
 def com(state: StateLike, *, params: ParamsLike = None) -> NDArray[np.float64]:
     """The centre of mass ``b = ρ R_L e3`` in {I}, relative to the CoP (eq. 3); ``e3``
     points down, so upright puts it at ``(0, 0, −ρ)``; ``(N, 3)`` for a batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        return _quantity("com", batch, params=params)
-    return _rmp_gym.com(as_state_array(state), params)
+    return _rmp_gym.com(as_states(state), params)  # type: ignore[no-any-return]
 
 
 def centroidal_inertia(state: StateLike, *, params: ParamsLike = None) -> NDArray[np.float64]:
@@ -479,18 +368,7 @@ def centroidal_inertia(state: StateLike, *, params: ParamsLike = None) -> NDArra
     in {I}, 3 × 3: ``R_L J_L0 R_Lᵀ + R_P J_P(s) R_Pᵀ``, ``R_P = R_L R_PL``, ``J_P(s) =
     J_P0 + K_P(s)`` (from the Lagrangian (8): with the hip and the tracks locked, the
     kinetic energy is ``½ m |ḃ|² + ½ ωᵀ I_c ω``); ``(N, 3, 3)`` for a batch."""
-    batch = as_state_batch(state)
-    if batch is not None:
-        p = _params(params)
-        return _stack(_per_row(batch, lambda x: _rmp_gym.centroidal_inertia(x, p)), (3, 3))
-    return _rmp_gym.centroidal_inertia(as_state_array(state), params)
-
-
-def _stack(rows: list[Any], shape: tuple[int, ...]) -> NDArray[np.float64]:
-    """Rows of a batch stacked, ``(0, *shape)`` for an empty batch."""
-    if not rows:
-        return np.zeros((0, *shape))
-    return np.stack([np.asarray(r, dtype=np.float64).reshape(shape) for r in rows])
+    return _rmp_gym.centroidal_inertia(as_states(state), params)  # type: ignore[no-any-return]
 
 
 EQUILIBRIA: tuple[str, ...] = tuple(_rmp_gym.equilibrium_names())
@@ -511,13 +389,10 @@ def classify_equilibrium(state: StateLike, *, tol: float = 1e-9) -> Any:
     """
     if not (isinstance(tol, int | float) and not isinstance(tol, bool)):
         raise TypeError(f"tol: expected a real number, got {type(tol).__name__}")
-    batch = as_state_batch(state)
-    one = batch is None
-    if batch is None:
-        batch = as_state_array(state).reshape(1, 32)
-    codes = _quantity("equilibrium", batch, tol=float(tol))[:, 0].astype(np.intp)
-    names = np.asarray(EQUILIBRIA, dtype=object)[codes]
-    return str(names[0]) if one else names
+    codes = _rmp_gym.classify_equilibrium(as_states(state), float(tol))
+    if isinstance(codes, float):
+        return EQUILIBRIA[int(codes)]
+    return np.asarray(EQUILIBRIA, dtype=object)[np.asarray(codes, dtype=np.intp)]
 
 
 def proposition2_rates(
