@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 Field = dict[str, Any]
 """One entry of ``EnvConfig.fields()``: ``path``, ``kind``, ``shape``, ``unit``, ``bound``,
-``choices``, ``doc``, ``default``."""
+``rule``, ``choices``, ``doc``, ``default``."""
 
 
 def config_fields() -> list[Field]:
@@ -80,7 +80,16 @@ def _value(x: float) -> str:
 
 
 def describe(field: Field) -> str:
-    """A field's bound as a short phrase: ``> 0``, ``in [0, 89]``, ``a rotation``."""
+    """A field's bound as a short phrase (``> 0``, ``in [0, 180]``, ``a rotation``), and
+    its rule across fields if it has one (``at most 89 while terminate_on_fall holds``)."""
+    bound = _bound_text(field)
+    rule = field.get("rule") or ""
+    if not rule:
+        return bound
+    return rule if bound == "—" else f"{bound}; {rule}"
+
+
+def _bound_text(field: Field) -> str:
     b = field["bound"]
     each = "each component " if field["kind"] == "vector" else ""
     kind = b["kind"]
@@ -196,7 +205,8 @@ def config_reference(defaults: dict[str, Any], fields: list[Field] | None = None
             meaning = f["doc"]
             if f["kind"] == "choice":
                 meaning += " " + " ".join(
-                    f'`"{c["name"]}"`: {c["doc"].split(chr(10))[0]}' for c in f["choices"]
+                    f'`"{c["name"]}"`: {" ".join(c["doc"].split(chr(10) * 2)[0].split())}'
+                    for c in f["choices"]
                 )
             meaning = _link_notes(_cell(resolve_links(meaning, fields)))
             default = _cell(format_value(_get(defaults, path)))

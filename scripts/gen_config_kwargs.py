@@ -40,8 +40,9 @@ __all__ = ["EnvConfigKwargs"]
 
 
 class EnvConfigKwargs(TypedDict, total=False):
-    """Every ``EnvConfig`` field as a keyword (``None``: the task's default, or the
-    ``config`` given; a dict is merged into the default section key by key)."""
+    """Every ``EnvConfig`` field as a keyword (left out: the task's default, or the
+    ``config`` given; a dict is merged into the default section key by key). The env
+    constructors also read ``None`` as left out; ``EnvConfig(...)`` refuses it."""
 '''
 
 
@@ -56,11 +57,11 @@ def _annotation(field: dict[str, Any], typed: dict[str, str]) -> str:
     kind = field["kind"]
     if kind == "choice":
         names = ", ".join(f'"{c["name"]}"' for c in field["choices"])
-        return f"Literal[{names}] | None"
+        return f"Literal[{names}]"
     if kind == "section":
         own = typed.get(field["path"])
-        return f"{own} | Mapping[str, Any] | None" if own else "Mapping[str, Any] | None"
-    return {"float": "float", "int": "int", "bool": "bool"}[kind] + " | None"
+        return f"{own} | Mapping[str, Any]" if own else "Mapping[str, Any]"
+    return {"float": "float", "int": "int", "bool": "bool"}[kind]
 
 
 def _first_paragraph(doc: str) -> str:

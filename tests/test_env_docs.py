@@ -158,5 +158,10 @@ def test_bounds_and_units_read_as_a_person_writes_them() -> None:
     assert env_docs.describe(by["obs_noise_std"]) == "≥ 0"
     assert env_docs.describe(by["action.tau_l"]) == "each component in (0, 1000000000]"
     assert env_docs.describe(by["params.d"]).startswith("zero, or symmetric positive definite")
+    # A rule across fields is stated beside the bound, where the validator's code checks it.
+    assert env_docs.describe(by["targets.rho_e"]) == "finite; in [params.rho_min, params.rho_max]"
+    assert env_docs.describe(by["params.rho_max"]).endswith("; more than rho_min")
+    with pytest.raises(ValueError, match=r"^params\.rho_max: must exceed rho_min"):
+        EnvConfig(params={"rho_min": 0.5, "rho_max": 0.4})
     assert env_docs.unit_of(by["start.max_tilt_deg"]) == "°"
     assert env_docs.unit_of(by["pushes.probability"]) == "—"

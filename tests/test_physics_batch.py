@@ -140,3 +140,17 @@ def test_proposition2_rates(rho_e: float) -> None:
     np.testing.assert_array_equal(physics.proposition2_rates(), physics.proposition2_rates(0.35))
     with pytest.raises(ValueError, match="rho_e"):
         physics.proposition2_rates(-1.0)
+
+
+def test_input_parts_take_any_shape_of_their_size_and_batches_name_the_part(
+    states: np.ndarray,
+) -> None:
+    x = physics.State.from_array(states[0])
+    f_l, tau_l, u_s = physics.theorem1(x)
+    flat = physics.step(x, (f_l, tau_l, u_s), 0.01).to_array()
+    column = physics.step(x, (np.array([f_l]), tau_l.reshape(3, 1), u_s.reshape(1, 3)), 0.01)
+    np.testing.assert_array_equal(column.to_array(), flat)
+    with pytest.raises(ValueError, match=r"^input\.tau_l: expected 3 values or shape"):
+        physics.step(states, (f_l, np.zeros((2, 3)), u_s), 0.01)
+    with pytest.raises(ValueError, match=r"^input: expected shape \(7,\) or"):
+        physics.step(states, np.zeros((2, 7)), 0.01)

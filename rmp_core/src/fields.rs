@@ -41,8 +41,11 @@ pub struct FieldSpec {
     pub kind: Kind,
     /// Its SI unit (`"m/s"`, `"N·m"`; `""`: dimensionless, or not a number).
     pub unit: &'static str,
-    /// The range its values must lie in; rules that relate fields are the struct's own.
+    /// The range its values must lie in.
     pub bound: Bound,
+    /// A rule that relates it to other fields, checked by the struct's own code
+    /// (`"more than rho_min"`; `""`: none), for the docs.
+    pub rule: &'static str,
     /// Its doc comment, one line per source line.
     pub doc: &'static str,
 }
@@ -233,6 +236,7 @@ pub fn join(prefix: &str, name: &str) -> String {
 /// ```text
 /// /// Its doc comment.
 /// pub name: Type = default => ("unit", bound),
+/// pub other: Type = default => ("unit", bound, "a rule across fields, for the docs"),
 /// ```
 ///
 /// optionally with `#[serde(...)]` after its docs. The struct derives `Debug`, `Clone`,
@@ -246,7 +250,7 @@ macro_rules! config_struct {
             $(
                 $(#[doc = $doc:literal])*
                 $(#[serde($($serde:tt)*)])?
-                pub $field:ident : $ty:ty = $default:expr => ($unit:literal, $bound:expr)
+                pub $field:ident : $ty:ty = $default:expr => ($unit:literal, $bound:expr $(, $rule:literal)?)
             ),* $(,)?
         }
     ) => {
@@ -275,6 +279,7 @@ macro_rules! config_struct {
                     kind: <$ty as $crate::fields::Field>::KIND,
                     unit: $unit,
                     bound: $bound,
+                    rule: concat!($($rule)?),
                     doc: concat!($($doc, "\n"),*),
                 }
             ),*];

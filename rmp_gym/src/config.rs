@@ -280,8 +280,8 @@ fn bound_dict<'py>(py: Python<'py>, bound: &FieldBound) -> PyResult<Bound<'py, P
 }
 
 /// One dict per field of `fields` and, after a section's own entry, per field of the
-/// section (depth first): `path`, `kind`, `shape`, `unit`, `bound`, `choices`, `doc` and
-/// `default` (the value in `defaults`, a dict of plain values).
+/// section (depth first): `path`, `kind`, `shape`, `unit`, `bound`, `rule`, `choices`,
+/// `doc` and `default` (the value in `defaults`, a dict of plain values).
 fn push_fields<'py>(
     out: &Bound<'py, PyList>,
     prefix: &str,
@@ -309,6 +309,7 @@ fn push_fields<'py>(
         d.set_item("shape", PyTuple::new(py, shape)?)?;
         d.set_item("unit", f.unit)?;
         d.set_item("bound", bound_dict(py, &f.bound)?)?;
+        d.set_item("rule", f.rule)?;
         let choices = PyList::empty(py);
         if let Kind::Choice(cs) = f.kind {
             for c in cs {
@@ -399,7 +400,8 @@ macro_rules! typed_config {
             /// it: a list of dicts with `path` (`"start.max_tilt_deg"`), `kind`
             /// (`"float"`, `"int"`, `"bool"`, `"vector"`, `"matrix"`, `"choice"`,
             /// `"section"`), `shape`, `unit`, `bound` (`{"kind": "range", "min": ...,
-            /// "max": ...}`, ...), `choices` (`[{"name", "doc"}]`), `doc` and `default`.
+            /// "max": ...}`, ...), `rule` (one across fields, `""` for none), `choices`
+            /// (`[{"name", "doc"}]`), `doc` and `default`.
             /// The docs, the keyword types and the bound tests are made from it.
             #[staticmethod]
             fn fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {

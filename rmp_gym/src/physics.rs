@@ -547,7 +547,7 @@ pub fn centroidal_inertia<'py>(
 }
 
 /// Which equilibrium manifold each state is on (eqs. 20, 21): its index in
-/// [`EQUILIBRIA`] (`equilibrium_names()`), an int, or `(N,)` for a batch.
+/// [`EQUILIBRIA`] (`equilibrium_names()`) as a float, or `(N,)` float64 for a batch.
 #[pyfunction]
 #[pyo3(signature = (state, tol=1e-9))]
 pub fn classify_equilibrium<'py>(

@@ -71,7 +71,8 @@ config_struct! {
         pub l_omega: Matrix3<f64> = Matrix3::from_diagonal(&Vector3::new(2.0, 3.0, 4.0)) * 0.98
             => ("N·m·s/rad", Bound::Spd),
         /// Diagonal of `A = diag(a1, a2, a3)`, `a3 > a2 > a1 > 0` (N·m), eq. (30).
-        pub a: Vector3<f64> = Vector3::new(1.2, 1.5, 1.8) => ("N·m", Bound::positive(bounds::MAX_GAIN)),
+        pub a: Vector3<f64> = Vector3::new(1.2, 1.5, 1.8)
+            => ("N·m", Bound::positive(bounds::MAX_GAIN), "a3 > a2 > a1"),
         /// Proof-mass stiffness `P` (N/m), symmetric positive definite, eq. (29).
         #[serde(with = "crate::serde_repr::mat")]
         pub p: Matrix3<f64> = Matrix3::new(1.1, -0.2, 0.1, -0.2, 1.2, 0.3, 0.1, 0.3, 1.3)
@@ -117,12 +118,14 @@ config_struct! {
     /// `E2 = diag(−1, 1, −1)`.
     pub struct Targets {
         /// Desired leg length `ρ_e` (m), within `[rho_min, rho_max]`.
-        pub rho_e: f64 = 0.35 => ("m", Bound::Finite),
+        pub rho_e: f64 = 0.35 => ("m", Bound::Finite, "in [params.rho_min, params.rho_max]"),
         /// Desired proof-mass positions `s_e` (m), each within `[s_min, s_max]`.
-        pub s_e: Vector3<f64> = Vector3::new(0.0735, 0.0525, 0.0588) => ("m", Bound::Finite),
+        pub s_e: Vector3<f64> = Vector3::new(0.0735, 0.0525, 0.0588)
+            => ("m", Bound::Finite, "each in [params.s_min, params.s_max]"),
         /// Desired leg attitude `E2`, an upright rotation (`E2ᵀ e3 = −e3`).
         #[serde(with = "crate::serde_repr::mat")]
-        pub e2: Matrix3<f64> = Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0)) => ("", Bound::Rotation),
+        pub e2: Matrix3<f64> = Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0))
+            => ("", Bound::Rotation, "upright: E2 e3 = −e3"),
     }
 }
 

@@ -27,7 +27,8 @@ config_struct! {
         /// Leg-force range `[f_min, f_max]` (N), `f_min < f_max`; `a0 ∈ [-1, 1]` maps
         /// affinely onto it, so `a0 = 0` is its midpoint (≈ `m g`, gravity support, by
         /// default).
-        pub f_l: [f64; 2] = [0.0, 55.0] => ("N", Bound::range(-bounds::MAX_INPUT, bounds::MAX_INPUT)),
+        pub f_l: [f64; 2] = [0.0, 55.0]
+            => ("N", Bound::range(-bounds::MAX_INPUT, bounds::MAX_INPUT), "f_min < f_max"),
         /// Largest ankle torque per axis (N·m): `τ_L,i = a_i τ_max,i`.
         pub tau_l: Vector3<f64> = Vector3::repeat(15.0) => ("N·m", Bound::positive(bounds::MAX_INPUT)),
         /// Largest proof-mass force per axis (N): `u_s,i = a_i u_max,i`.
@@ -54,7 +55,8 @@ config_struct! {
         /// Largest tilt from upright (degrees), about a uniformly random horizontal axis
         /// (the paper starts at 48.6°); at most 89 while `terminate_on_fall` holds (a start
         /// at 90° or more has already fallen), up to 180 (hanging) otherwise.
-        pub max_tilt_deg: f64 = 50.0 => ("deg", Bound::range(0.0, 180.0)),
+        pub max_tilt_deg: f64 = 50.0
+            => ("deg", Bound::range(0.0, 180.0), "at most 89 while terminate_on_fall holds"),
         /// How the tilt is drawn in `[0, max_tilt_deg]`.
         pub tilt_sampling: TiltSampling = TiltSampling::Angle => ("", Bound::Any),
         /// Uniformly random heading (rotation about gravity) of the leg; ignored by the
@@ -64,10 +66,11 @@ config_struct! {
         pub random_pma_attitude: bool = true => ("", Bound::Any),
         /// `ρ − ρ_e` is uniform in `±rho_spread` (m); `ρ_e ± rho_spread` must lie within
         /// `[rho_min, rho_max]`.
-        pub rho_spread: f64 = 0.05 => ("m", Bound::NON_NEGATIVE),
+        pub rho_spread: f64 = 0.05
+            => ("m", Bound::NON_NEGATIVE, "rho_e ± rho_spread within [rho_min, rho_max]"),
         /// Each `s_i − s_e,i` is uniform in `±s_spread` (m); `s_e ± s_spread` must lie
         /// within `[s_min, s_max]`.
-        pub s_spread: f64 = 0.02 => ("m", Bound::NON_NEGATIVE),
+        pub s_spread: f64 = 0.02 => ("m", Bound::NON_NEGATIVE, "s_e ± s_spread within [s_min, s_max]"),
         /// `ρ̇` is uniform in `±rho_dot_max` (m/s), at most `RHO_DOT_LIMIT` (5 m/s): a
         /// faster start would end the episode at its first step (`velocity_limit`).
         pub rho_dot_max: f64 = 0.05 => ("m/s", Bound::range(0.0, RHO_DOT_LIMIT)),
@@ -112,7 +115,7 @@ config_struct! {
         pub probability: f64 = 0.0 => ("", Bound::range(0.0, 1.0)),
         /// Impulse magnitude range `[min, max]` (N·s), `min ≤ max`, uniform; direction
         /// uniform horizontal.
-        pub impulse: [f64; 2] = [0.0, 0.0] => ("N·s", Bound::NON_NEGATIVE),
+        pub impulse: [f64; 2] = [0.0, 0.0] => ("N·s", Bound::NON_NEGATIVE, "min ≤ max"),
     }
 }
 
@@ -121,24 +124,24 @@ config_struct! {
     /// most 1 so that the reward lies in `[0, 1]`.
     pub struct RewardWeights {
         /// Weight of the tilt term `min(1, Φ / tilt_scale_deg)`.
-        pub tilt: f64 = 0.5 => ("", Bound::NON_NEGATIVE),
+        pub tilt: f64 = 0.5 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the leg-length term `min(1, ((ρ − ρ_e) / rho_scale)²)`.
-        pub rho: f64 = 0.1 => ("", Bound::NON_NEGATIVE),
+        pub rho: f64 = 0.1 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the proof-mass term `min(1, ‖s − s_e‖² / s_scale²)`.
-        pub s: f64 = 0.1 => ("", Bound::NON_NEGATIVE),
+        pub s: f64 = 0.1 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the motion term `min(1, (ρ̇/0.5)² + ‖Ω_L‖² + (‖Ω_PL‖/2)² + ‖ṡ/0.5‖²)`.
-        pub velocity: f64 = 0.15 => ("", Bound::NON_NEGATIVE),
+        pub velocity: f64 = 0.15 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the effort term `‖a‖² / 7` (clipped action).
-        pub effort: f64 = 0.15 => ("", Bound::NON_NEGATIVE),
+        pub effort: f64 = 0.15 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the action-rate term `min(1, ‖a_k − a_{k−1}‖² / 7)` (clipped applied
         /// actions of consecutive steps; none at an episode's first step): 0 by default, a
         /// cost of chatter when set.
-        pub action_rate: f64 = 0.0 => ("", Bound::NON_NEGATIVE),
+        pub action_rate: f64 = 0.0 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Weight of the success term: a cost of 1 at every step whose state fails the
         /// episode's success test ([`EnvConfig::success`]: tilt, `‖Ω_L‖` and `|ρ − ρ_e|`), 0 inside
         /// it. 0 by default; when set, the reward pays for what the benchmark counts, at every
         /// step rather than at the last one only.
-        pub success: f64 = 0.0 => ("", Bound::NON_NEGATIVE),
+        pub success: f64 = 0.0 => ("", Bound::NON_NEGATIVE, "the seven weights sum to at most 1"),
         /// Scale of the leg-length error (m).
         pub rho_scale: f64 = 0.05 => ("m", Bound::POSITIVE),
         /// Scale of the proof-mass error (m).
@@ -194,14 +197,14 @@ config_struct! {
         pub targets: Targets = Targets::default() => ("", Bound::Any),
         /// Integration scheme.
         pub integrator: Integrator = Integrator::Rkmk4 => ("", Bound::Any),
-        /// Control period (s): 0.02, i.e. 50 Hz. An episode lasts `max_episode_steps · dt`
-        /// seconds: a new `dt` alone changes its duration (the Python envs warn), so give
+        /// Control period (s). An episode lasts `max_episode_steps · dt` seconds: a new
+        /// `dt` alone changes its duration (the Python envs warn), so give
         /// `max_episode_steps` with it.
         pub dt: f64 = 0.02 => ("s", Bound::range(bounds::MIN_DT, bounds::MAX_DT)),
-        /// Integrator steps per control step: 2, a physics step of 0.01 s.
+        /// Integrator steps per control step (a physics step of `dt / substeps`).
         pub substeps: u32 = 2 => ("", Bound::Count { min: 1, max: bounds::MAX_SUBSTEPS }),
-        /// Episode length in control steps before truncation: 1000, which is 20 s at the
-        /// default `dt`: the duration is `max_episode_steps · dt` seconds.
+        /// Episode length in control steps before truncation: the duration is
+        /// `max_episode_steps · dt` seconds.
         pub max_episode_steps: u32 = 1000 => ("", Bound::Count { min: 1, max: u32::MAX }),
         /// End the episode when the leg falls (tilt ≥ 90°, `info["reason"] == "fell"`): the
         /// CoM reaches the ground plane. Without it the RMP is the paper's 3D multibody

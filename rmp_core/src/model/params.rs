@@ -39,11 +39,12 @@ config_struct! {
         /// Shortest leg length `ρ` the telescopic leg reaches (m).
         pub rho_min: f64 = 0.15 => ("m", Bound::positive(bounds::MAX_LENGTH)),
         /// Longest leg length (m), more than `rho_min`.
-        pub rho_max: f64 = 0.65 => ("m", Bound::range(0.0, bounds::MAX_LENGTH)),
+        pub rho_max: f64 = 0.65 => ("m", Bound::range(0.0, bounds::MAX_LENGTH), "more than rho_min"),
         /// Smallest proof-mass position `s_i` on its track (m).
         pub s_min: f64 = 0.0 => ("m", Bound::range(-bounds::MAX_LENGTH, bounds::MAX_LENGTH)),
         /// Largest proof-mass position `s_i` on its track (m), more than `s_min`.
-        pub s_max: f64 = 0.15 => ("m", Bound::range(-bounds::MAX_LENGTH, bounds::MAX_LENGTH)),
+        pub s_max: f64 = 0.15
+            => ("m", Bound::range(-bounds::MAX_LENGTH, bounds::MAX_LENGTH), "more than s_min"),
     }
 }
 

@@ -18,47 +18,47 @@ __all__ = ["EnvConfigKwargs"]
 
 
 class EnvConfigKwargs(TypedDict, total=False):
-    """Every ``EnvConfig`` field as a keyword (``None``: the task's default, or the
-    ``config`` given; a dict is merged into the default section key by key)."""
+    """Every ``EnvConfig`` field as a keyword (left out: the task's default, or the
+    ``config`` given; a dict is merged into the default section key by key). The env
+    constructors also read ``None`` as left out; ``EnvConfig(...)`` refuses it."""
 
-    model: Literal["full", "fixed_masses", "two_dof_ankle"] | None
+    model: Literal["full", "fixed_masses", "two_dof_ankle"]
     """Mechanism variant."""
-    params: Params | Mapping[str, Any] | None
+    params: Params | Mapping[str, Any]
     """Nominal physical parameters."""
-    targets: Targets | Mapping[str, Any] | None
+    targets: Targets | Mapping[str, Any]
     """The upright target set `S_L`; `ρ_e` within `[rho_min, rho_max]` and each `s_e,i` within
     `[s_min, s_max]` of `params`."""
-    integrator: Literal["rkmk4", "rk4"] | None
+    integrator: Literal["rkmk4", "rk4"]
     """Integration scheme."""
-    dt: float | None
-    """Control period (s): 0.02, i.e. 50 Hz. An episode lasts `max_episode_steps · dt` seconds: a
-    new `dt` alone changes its duration (the Python envs warn), so give `max_episode_steps` with
-    it."""
-    substeps: int | None
-    """Integrator steps per control step: 2, a physics step of 0.01 s."""
-    max_episode_steps: int | None
-    """Episode length in control steps before truncation: 1000, which is 20 s at the default
-    `dt`: the duration is `max_episode_steps · dt` seconds."""
-    terminate_on_fall: bool | None
+    dt: float
+    """Control period (s). An episode lasts `max_episode_steps · dt` seconds: a new `dt` alone
+    changes its duration (the Python envs warn), so give `max_episode_steps` with it."""
+    substeps: int
+    """Integrator steps per control step (a physics step of `dt / substeps`)."""
+    max_episode_steps: int
+    """Episode length in control steps before truncation: the duration is `max_episode_steps ·
+    dt` seconds."""
+    terminate_on_fall: bool
     """End the episode when the leg falls (tilt ≥ 90°, `info["reason"] == "fell"`): the CoM
     reaches the ground plane. Without it the RMP is the paper's 3D multibody pendulum, with no
     ground plane, free to hang (`RMPSwingUp-v0`)."""
-    action: Mapping[str, Any] | None
+    action: Mapping[str, Any]
     """Actuator limits."""
-    start: Mapping[str, Any] | None
+    start: Mapping[str, Any]
     """Start distribution."""
-    randomization: Mapping[str, Any] | None
+    randomization: Mapping[str, Any]
     """Domain randomisation."""
-    pushes: Mapping[str, Any] | None
+    pushes: Mapping[str, Any]
     """Random pushes."""
-    obs_noise_std: float | None
+    obs_noise_std: float
     """Standard deviation of Gaussian noise added to each observation component."""
-    reward: Mapping[str, Any] | None
+    reward: Mapping[str, Any]
     """Reward weights."""
-    success: Mapping[str, Any] | None
+    success: Mapping[str, Any]
     """Success criteria."""
-    gains: Gains | Mapping[str, Any] | None
+    gains: Gains | Mapping[str, Any]
     """Theorem 1 gains: those of the Lyapunov value reported in `info`, of the default expert and
     of the residual expert."""
-    residual: Mapping[str, Any] | None
+    residual: Mapping[str, Any]
     """The residual-expert option (off by default)."""

@@ -179,17 +179,17 @@ def as_states(state: Any) -> NDArray[np.float64]:
 
 
 def _component(value: Any, field: str, width: int, states: NDArray[np.float64]) -> Any:
-    """One part of an ``(f_l, tau_l, u_s)`` input: ``width`` values, or one row of them
-    per state of a batch."""
+    """One part of an ``(f_l, tau_l, u_s)`` input: ``width`` values (any shape of that
+    size), or, for a batch of ``n`` states, one row of them per state (``(n, width)``;
+    ``(n,)`` for ``f_l``)."""
     a = real_array(value, field)
-    if width == 1 and a.ndim == 0:
-        a = a.reshape(1)
-    elif width == 1 and states.ndim == 2 and a.shape == (len(states),) != (1,):
-        a = a[:, np.newaxis]  # one f_l per state
-    if a.shape[-1:] != (width,) or a.ndim > states.ndim:
-        rows = "" if states.ndim == 1 else f" or shape ({len(states)}, {width})"
-        raise ValueError(f"{field}: expected {width} values{rows}, got shape {a.shape}")
-    return a
+    n = len(states) if states.ndim == 2 else None
+    if n is not None and a.ndim >= 1 and a.shape[0] == n and a.size == n * width and n != 1:
+        return a.reshape(n, width)  # one row per state
+    if a.size == width:
+        return a.reshape(width)
+    rows = "" if n is None else f" or shape ({n}, {width})"
+    raise ValueError(f"{field}: expected {width} values{rows}, got shape {a.shape}")
 
 
 def _inputs(u: Any, states: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -200,9 +200,8 @@ def _inputs(u: Any, states: NDArray[np.float64]) -> NDArray[np.float64]:
             _component(v, f"input.{name}", w, states)
             for v, name, w in zip(u, ("f_l", "tau_l", "u_s"), (1, 3, 3), strict=True)
         ]
-        n = max((p.shape[0] for p in parts if p.ndim == 2), default=None)
-        if n is not None:
-            parts = [np.broadcast_to(p, (n, p.shape[-1])) for p in parts]
+        if any(p.ndim == 2 for p in parts):
+            parts = [np.broadcast_to(p, (len(states), p.shape[-1])) for p in parts]
         return np.ascontiguousarray(np.concatenate(parts, axis=-1))
     return np.ascontiguousarray(real_array(u, "input"))
 
