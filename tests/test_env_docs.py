@@ -104,7 +104,8 @@ def test_bound_matches_the_validator(field: dict[str, Any]) -> None:
             assert path in _rejects(path, _like(field, 0.0))
         if math.isfinite(hi):
             assert path in _rejects(path, _like(field, cast(hi + step)))
-        assert path in _rejects(path, _like(field, math.nan)) if kind != "count" else True
+        if kind != "count":  # a count has no NaN
+            assert path in _rejects(path, _like(field, math.nan))
         # The inclusive ends pass (not a positive field's 0).
         for end in (hi,) if kind == "positive" else (lo, hi):
             if math.isfinite(end):

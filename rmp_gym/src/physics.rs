@@ -218,13 +218,12 @@ pub fn project_onto_joint<'py>(
 /// A scalar per state: `f` after the state's check against `p` (and `model`'s joints).
 fn scalar<'py>(
     py: Python<'py>,
-    state: &PyReadonlyArrayDyn<'py, f64>,
+    xs: &rows::States,
     what: &str,
     p: &rmp_core::Params,
     m: rmp_core::Model,
     f: impl Fn(usize, &State) -> PyResult<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let xs = rows::states(state)?;
     let out = xs.map(py, 1, |i, x| {
         checked(x, p, m)?;
         Ok(vec![finite(what, f(i, x)?)?])
@@ -241,7 +240,9 @@ pub fn energy<'py>(
     params: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
-    scalar(py, &state, "energy", &p, rmp_core::Model::Full, |_, x| Ok(rmp_core::energy(&p, x)))
+    scalar(py, &rows::states(&state)?, "energy", &p, rmp_core::Model::Full, |_, x| {
+        Ok(rmp_core::energy(&p, x))
+    })
 }
 
 /// The power balance's right side `f_L ρ̇ + τ_Lᵀ Ω_L + u_sᵀ ṡ − Ω_PLᵀ D Ω_PL`, per state.
@@ -256,8 +257,9 @@ pub fn power<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let m = guard(|| convert::model(model))?;
-    let us = rows::inputs(&input, &rows::states(&state)?)?;
-    scalar(py, &state, "power", &p, m, |i, x| Ok(rmp_core::power(&p, m, x, &us.get(i)?)))
+    let xs = rows::states(&state)?;
+    let us = rows::inputs(&input, &xs)?;
+    scalar(py, &xs, "power", &p, m, |i, x| Ok(rmp_core::power(&p, m, x, &us.get(i)?)))
 }
 
 /// Theorem 1's `V = V_L + V_P` (eqs. 32, 34), per state.
@@ -273,7 +275,7 @@ pub fn lyapunov<'py>(
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
     let t = targets_for(targets, &p)?;
-    scalar(py, &state, "Lyapunov function", &p, rmp_core::Model::Full, |_, x| {
+    scalar(py, &rows::states(&state)?, "Lyapunov function", &p, rmp_core::Model::Full, |_, x| {
         Ok(rmp_core::lyapunov(&p, &g, &t, x))
     })
 }
@@ -289,7 +291,7 @@ pub fn lyapunov_rate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = config::arg::<PyParams>(params)?;
     let g = config::arg::<PyGains>(gains)?;
-    scalar(py, &state, "Lyapunov rate", &p, rmp_core::Model::Full, |_, x| {
+    scalar(py, &rows::states(&state)?, "Lyapunov rate", &p, rmp_core::Model::Full, |_, x| {
         Ok(rmp_core::lyapunov_rate(&p, &g, x))
     })
 }

@@ -14,6 +14,15 @@ use rmp_core::{Input, State};
 /// Rows between two looks for Ctrl-C in a long batch.
 const SIGNAL_EVERY: usize = 1024;
 
+/// The values of an array in C order (a copy, whatever its memory layout, taken while
+/// the GIL is held).
+fn c_order(a: &PyReadonlyArrayDyn<'_, f64>) -> Vec<f64> {
+    match a.as_slice() {
+        Ok(s) if a.is_c_contiguous() => s.to_vec(),
+        _ => a.as_array().iter().copied().collect(),
+    }
+}
+
 /// The states of a call: one, or a batch of `n`.
 pub struct States {
     values: Vec<f64>,
@@ -33,10 +42,7 @@ pub fn states(a: &PyReadonlyArrayDyn<'_, f64>) -> PyResult<States> {
     if n > rmp_core::bounds::MAX_ENVS {
         return Err(invalid("state", format!("{n} states exceed {}", rmp_core::bounds::MAX_ENVS)));
     }
-    let values = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => s.to_vec(),
-        _ => a.as_array().iter().copied().collect(),
-    };
+    let values = c_order(a);
     Ok(States { values, n, batched })
 }
 
@@ -122,10 +128,7 @@ pub fn inputs(a: &PyReadonlyArrayDyn<'_, f64>, states: &States) -> PyResult<Inpu
             return Err(invalid("input", format!("expected shape {want}, got {s:?}")));
         }
     };
-    let values = match a.as_slice() {
-        Ok(s) if a.is_c_contiguous() => s.to_vec(),
-        _ => a.as_array().iter().copied().collect(),
-    };
+    let values = c_order(a);
     Ok(Inputs { values, per_state })
 }
 

@@ -106,7 +106,7 @@ def _given(config: Any, overrides: Mapping[str, Any], name: str) -> Any:
 
 
 def warn_episode_duration(
-    config: Any, overrides: Mapping[str, Any], task: EnvConfig, stacklevel: int = 4
+    config: Any, overrides: Mapping[str, Any], preset: str, stacklevel: int = 4
 ) -> None:
     """Warn (:class:`EpisodeDurationWarning`) when ``dt`` is set to another value than the
     task's without ``max_episode_steps``: the episode's length in steps stays, so its
@@ -117,6 +117,7 @@ def warn_episode_duration(
     dt = _given(config, overrides, "dt")
     if dt is None or _given(config, overrides, "max_episode_steps") is not None:
         return
+    task = EnvConfig.preset(preset)
     if not isinstance(dt, int | float) or isinstance(dt, bool) or dt == task.dt:
         return  # the task's own, or a bad type, which the config refuses naming it
     try:
@@ -151,7 +152,7 @@ def config_from(
     (:func:`warn_episode_duration`)."""
     given = {k: v for k, v in overrides.items() if v is not None}
     out = EnvConfig.preset(preset, config, **given)
-    warn_episode_duration(config, given, EnvConfig.preset(preset), stacklevel=4)
+    warn_episode_duration(config, given, preset, stacklevel=4)
     return out
 
 
